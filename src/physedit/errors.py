@@ -1,0 +1,30 @@
+"""The exception hierarchy: one root type, one subclass per failure family."""
+
+from __future__ import annotations
+
+
+class PhyseditError(Exception):
+    """Root of every error physedit raises on purpose."""
+
+
+class InputFileError(PhyseditError):
+    """A file could not be read: names the file, the line (for text formats) and the problem."""
+
+    def __init__(self, path: object, problem: str, line: int | None = None):
+        self.path = str(path)
+        self.line = line
+        self.problem = problem
+        where = f"{self.path}:{line}" if line is not None else self.path
+        super().__init__(f"{where}: {problem}")
+
+
+class ParameterError(PhyseditError, ValueError):
+    """A parameter is out of range or of the wrong shape; the message says what is valid."""
+
+
+class SolverError(PhyseditError):
+    """A solver did not converge or met an impossible problem."""
+
+
+class PhyseditWarning(UserWarning):
+    """Something was repaired or guessed on the way in (a dropped frame, a guessed unit)."""
