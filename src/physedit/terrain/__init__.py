@@ -1,0 +1,6 @@
+"""Terrain: uneven ground as a triangle mesh with exact queries, generators and a MuJoCo twin."""
+
+from physedit.terrain.generators import DEFAULT_BOUNDS, flat, slope
+from physedit.terrain.terrain import Terrain
+
+__all__ = ["DEFAULT_BOUNDS", "Terrain", "flat", "slope"]
