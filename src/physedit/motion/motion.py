@@ -12,9 +12,14 @@ from physedit.motion.skeleton import Skeleton
 
 
 def _frozen(values: object) -> np.ndarray:
-    """A read-only float array: read-only inputs (slices of another motion) are shared, others copied."""
+    """A read-only float array that nobody can change: shared when its memory is read-only already
+    (another motion's arrays and their slices), copied otherwise (a read-only view of writable
+    memory, such as np.broadcast_to's, could still change under the motion)."""
     array = np.asarray(values, dtype=float)
-    if array.flags.writeable:
+    owner = array
+    while isinstance(owner.base, np.ndarray):
+        owner = owner.base
+    if array.flags.writeable or owner.flags.writeable or owner.base is not None:
         array = array.copy()
         array.setflags(write=False)
     return array
@@ -64,11 +69,22 @@ class Motion:
             )
         if not np.isfinite(self.fps) or self.fps <= 0:
             raise ParameterError(f"fps must be positive, got {self.fps}")
+        object.__setattr__(self, "fps", float(self.fps))
+        if not (np.isfinite(root).all() and np.isfinite(rot).all()):
+            raise ParameterError("root_translation and rotations_wxyz must be finite")
+        norm_error = np.abs(np.einsum("...i,...i->...", rot, rot) - 1.0)
+        if norm_error.size and norm_error.max() > 2e-6:
+            raise ParameterError(
+                f"rotations_wxyz must be unit quaternions; one has |q|^2 off by {norm_error.max():.3g} "
+                "(rotations.normalize makes them unit)"
+            )
         arrays = {"root_translation": root, "rotations_wxyz": rot}
         if self.joint_translations is not None:
             trans = _frozen(self.joint_translations)
             if trans.shape != (t, j, 3):
                 raise ParameterError(f"joint_translations must be ({t}, {j}, 3), got {trans.shape}")
+            if not np.isfinite(trans).all():
+                raise ParameterError("joint_translations must be finite")
             arrays["joint_translations"] = trans
         for name, value in arrays.items():
             object.__setattr__(self, name, value)
@@ -97,7 +113,8 @@ class Motion:
         return out
 
     def with_arrays(self, **changes: object) -> "Motion":
-        """A new motion with some fields replaced (arrays are copied, nothing is shared mutably)."""
+        """A new motion with some fields replaced; writable arrays passed in are copied, so later
+        changes to them do not reach the motion."""
         return replace(self, **changes)
 
     def __getitem__(self, frames: slice) -> "Motion":

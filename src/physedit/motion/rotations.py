@@ -12,6 +12,8 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from physedit.errors import ParameterError
+
 IDENTITY_WXYZ = np.array([1.0, 0.0, 0.0, 0.0])
 
 
@@ -101,9 +103,14 @@ def exp(rotvec: np.ndarray) -> np.ndarray:
 
 
 def angle_between(q_a: np.ndarray, q_b: np.ndarray) -> np.ndarray:
-    """Angle in radians of the rotation taking a to b, in [0, pi], sign of q ignored. (...,)"""
-    dot = np.abs(np.sum(np.asarray(q_a) * np.asarray(q_b), axis=-1))
-    return 2.0 * np.arccos(np.clip(dot, 0.0, 1.0))
+    """Angle in [rad] of the rotation taking a to b, in [0, pi], sign of q ignored. Shape (...,).
+
+    From atan2 of the relative rotation's parts, not arccos of a dot product, which loses
+    half the digits for small angles (1e-8 rad would read as 0 or 1.5e-8).
+    """
+    relative = multiply(conjugate(q_a), q_b)
+    sine = np.linalg.norm(relative[..., 1:], axis=-1)
+    return 2.0 * np.arctan2(sine, np.abs(relative[..., 0]))
 
 
 def from_matrix(matrix: np.ndarray) -> np.ndarray:
@@ -120,37 +127,80 @@ def to_matrix(q: np.ndarray) -> np.ndarray:
     return flat.reshape(q.shape[:-1] + (3, 3))
 
 
+def _intrinsic(order: str, angles: np.ndarray) -> tuple[str, np.ndarray]:
+    """An Euler order as uppercase intrinsic axes; lowercase (extrinsic, as in scipy) is reversed."""
+    if not order or any(axis not in "XYZ" for axis in order.upper()) or not (order.isupper() or order.islower()):
+        raise ParameterError(f"Euler order must be letters of XYZ, all upper (intrinsic) or all lower (extrinsic); got {order!r}")
+    if angles.shape[-1:] != (len(order),):
+        raise ParameterError(f"Euler order {order!r} needs angles of shape (..., {len(order)}), got {angles.shape}")
+    if order.islower():
+        # Extrinsic x-y-z about fixed axes is intrinsic Z-Y-X about moving ones, angles reversed.
+        return order[::-1].upper(), angles[..., ::-1]
+    return order, angles
+
+
 def from_euler(angles: np.ndarray, order: str, degrees: bool = False) -> np.ndarray:
-    """Quaternions from intrinsic Euler angles (BVH's convention).
+    """Quaternions from Euler angles; uppercase axes are intrinsic (BVH's convention), as in scipy.
 
     Args:
-        angles: Shape (..., k), one angle per axis of ``order``.
-        order: k uppercase axes (usually three), e.g. "ZYX" means R = Rz @ Ry @ Rx.
+        angles: Shape (..., k), one angle per axis of ``order`` [rad, or deg with ``degrees``].
+        order: k axes, e.g. "ZYX" (intrinsic: R = Rz @ Ry @ Rx, the BVH reading of channels
+            "Zrotation Yrotation Xrotation"), or lowercase "xyz" for extrinsic (the same rotation).
         degrees: Angles in degrees instead of radians.
+
+    Returns:
+        Shape (..., 4), unit quaternions (w, x, y, z).
     """
     angles = np.asarray(angles, dtype=float)
-    if degrees:
-        angles = np.deg2rad(angles)
-    order = order.upper()
-    half = 0.5 * angles
-    # Intrinsic order: R = R_first @ R_second @ R_third, so the quaternions multiply left to right.
+    order, angles = _intrinsic(order, angles)
+    half = angles * (np.pi / 360.0 if degrees else 0.5)
+    cos, sin = np.cos(half), np.sin(half)
+    if len(order) == 3 and len(set(order)) == 3:
+        return _tait_bryan(cos, sin, order)
+    # Any other sequence (one or two axes, repeated axes): R = R_first @ R_second @ ..., left to right.
     result = None
     for slot, axis in enumerate(order):
         q = np.zeros(angles.shape[:-1] + (4,))
-        q[..., 0] = np.cos(half[..., slot])
-        q[..., 1 + "XYZ".index(axis)] = np.sin(half[..., slot])
+        q[..., 0] = cos[..., slot]
+        q[..., 1 + "XYZ".index(axis)] = sin[..., slot]
         result = q if result is None else multiply(result, q)
     return result
 
 
+def _tait_bryan(cos: np.ndarray, sin: np.ndarray, order: str) -> np.ndarray:
+    """(c1 + s1 e_i)(c2 + s2 e_j)(c3 + s3 e_k) written out; e_i e_j = parity * e_k.
+
+    One pass over the data instead of two general products: most of a BVH load is this.
+    """
+    i, j, k = ("XYZ".index(axis) for axis in order)
+    parity = 1.0 if (j - i) % 3 == 1 else -1.0
+    c1, c2, c3 = cos[..., 0], cos[..., 1], cos[..., 2]
+    s1, s2, s3 = sin[..., 0], sin[..., 1], sin[..., 2]
+    c1c2, s1s2, s1c2, c1s2 = c1 * c2, s1 * s2, s1 * c2, c1 * s2
+    if parity < 0:
+        s1s2 = -s1s2
+    out = np.empty(cos.shape[:-1] + (4,))
+    out[..., 0] = c1c2 * c3 - s1s2 * s3
+    out[..., 1 + i] = s1c2 * c3 + parity * c1s2 * s3
+    out[..., 1 + j] = c1s2 * c3 - parity * s1c2 * s3
+    out[..., 1 + k] = s1s2 * c3 + c1c2 * s3
+    return out
+
+
 def to_euler(q: np.ndarray, order: str, degrees: bool = False) -> np.ndarray:
-    """Intrinsic Euler angles (..., 3) in ``order`` from quaternions (..., 4); inverse of from_euler."""
+    """Euler angles (..., 3) in ``order`` (uppercase intrinsic, lowercase extrinsic) from quaternions (..., 4).
+
+    The inverse of from_euler for three-axis orders. At gimbal lock the split between the first and
+    third angle is arbitrary (scipy sets the third to zero), but the rotation is reproduced exactly.
+    """
     q = np.asarray(q, dtype=float)
+    _intrinsic(order, np.zeros(len(order)))
+    if len(order) != 3:
+        raise ParameterError(f"to_euler needs a three-axis order, got {order!r}")
     flat = Rotation.from_quat(q.reshape(-1, 4), scalar_first=True)
     with warnings.catch_warnings():
-        # Gimbal lock only means the split between the two outer angles is arbitrary; the rotation is exact.
         warnings.simplefilter("ignore", UserWarning)
-        angles = flat.as_euler(order.upper(), degrees=degrees)
+        angles = flat.as_euler(order, degrees=degrees)
     return angles.reshape(q.shape[:-1] + (3,))
 
 
