@@ -35,7 +35,7 @@ class NearSurface:
         self.triangles = triangles[keep]
         self.box_min = self.triangles.min(axis=1)
         self.box_max = self.triangles.max(axis=1)
-        self.grid = FaceGrid.build(self.box_min[:, :2], self.box_max[:, :2])
+        self.grid = FaceGrid.build(self.triangles[:, :, :2])
         zmin = np.r_[self.box_min[self.grid.faces, 2], np.inf]
         zmax = np.r_[self.box_max[self.grid.faces, 2], -np.inf]
         first = self.grid.starts[:-1]

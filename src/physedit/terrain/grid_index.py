@@ -13,6 +13,8 @@ import numpy as np
 
 #: Upper limit on the number of cells, so a mesh of a few huge and many tiny faces stays in memory.
 MAX_CELLS = 4_000_000
+#: Fewest cells per axis, so a mesh of a few large faces still gets few candidates per cell.
+MIN_CELLS = 64
 #: Positions within this many cells of a cell line count as on it when faces are binned.
 SNAP = 1e-9
 
@@ -28,6 +30,24 @@ def expand_ranges(starts: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, n
     first = np.cumsum(counts) - counts
     value = np.arange(owner.size, dtype=np.int64) - first[owner] + np.asarray(starts, dtype=np.int64)[owner]
     return owner, value
+
+
+def _triangle_touches_box(triangles: np.ndarray, centre: np.ndarray, half: np.ndarray) -> np.ndarray:
+    """Whether triangles (N, 3, 2) meet axis-aligned boxes (centre (N, 2), half-size (2,)) in the plane.
+
+    Separating-axis test on the triangle's edge normals (the box axes are covered by the bounding-box
+    binning); a triangle degenerate in xy (a wall) is kept wherever its box is.
+    """
+    touches = np.ones(len(triangles), dtype=bool)
+    for a, b, c in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        edge = triangles[:, b] - triangles[:, a]
+        normal = np.column_stack([edge[:, 1], -edge[:, 0]])
+        side = np.einsum("ij,ij->i", normal, triangles[:, c] - triangles[:, a])
+        normal = normal * -np.sign(side)[:, None]  # now pointing away from the third vertex
+        reach = np.abs(normal) @ half
+        gap = np.einsum("ij,ij->i", normal, centre - triangles[:, a]) - reach
+        touches &= (gap <= 0) | (side == 0)
+    return touches
 
 
 @dataclass(frozen=True)
@@ -49,17 +69,19 @@ class FaceGrid:
     faces: np.ndarray
 
     @classmethod
-    def build(cls, box_min: np.ndarray, box_max: np.ndarray) -> FaceGrid:
-        """Bin faces given their xy bounding boxes, shapes (F, 2) [m].
+    def build(cls, triangles_xy: np.ndarray) -> FaceGrid:
+        """Bin faces given their xy projections, shape (F, 3, 2) [m].
 
         The cell size is the median face extent per axis (about two candidates per point on a regular
-        grid mesh), enlarged where the grid would exceed MAX_CELLS.
+        grid mesh), at least MIN_CELLS cells per axis for meshes of a few large faces, enlarged where
+        the grid would exceed MAX_CELLS. A face is registered only in cells its projection touches.
         """
+        box_min, box_max = triangles_xy.min(axis=1), triangles_xy.max(axis=1)
         lo, hi = box_min.min(axis=0), box_max.max(axis=0)
         span = np.maximum(hi - lo, 1e-9)
         cell = np.median(box_max - box_min, axis=0)
         cell = np.where(cell > span * 1e-6, cell, span / 1000.0)
-        counts = np.maximum(np.ceil(span / np.minimum(cell, span) - SNAP), 1)
+        counts = np.maximum(np.ceil(span / np.minimum(cell, span / MIN_CELLS) - SNAP), 1)
         if counts.prod() > MAX_CELLS:
             counts = np.maximum(np.floor(counts / np.sqrt(counts.prod() / MAX_CELLS)), 1)
         counts = counts.astype(np.int64)
@@ -74,31 +96,40 @@ class FaceGrid:
         face, k = expand_ranges(np.zeros(len(box_min), dtype=np.int64), nx_face * ny_face)
         ix = first[face, 0] + k // ny_face[face]
         iy = first[face, 1] + k % ny_face[face]
-        cell_id = ix * counts[1] + iy
+        centre = lo + (np.column_stack([ix, iy]) + 0.5) * cell
+        touches = _triangle_touches_box(triangles_xy[face], centre, cell / 2 * (1 + 1e-6))
+        face, cell_id = face[touches], (ix * counts[1] + iy)[touches]
         order = np.argsort(cell_id, kind="stable")
         starts = np.searchsorted(cell_id[order], np.arange(counts.prod() + 1))
         return cls(lo.astype(float), cell.astype(float), (int(counts[0]), int(counts[1])), starts, face[order])
 
-    def cell_of(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Integer cell coordinates of points, shape (N, 2) each: ix, iy (may lie outside the grid)."""
-        index = np.floor((xy - self.origin) / self.cell)
-        index = np.nan_to_num(np.clip(index, -1, np.array(self.shape)), nan=-1)  # finite before the cast
-        return index[:, 0].astype(np.int64), index[:, 1].astype(np.int64)
-
     def candidates(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Faces whose bounding box may contain each point (N, 2) [m].
+        """Faces registered in the cell of each point (N, 2) [m]: those that may cover it.
 
-        A point on the grid's far edge belongs to the last cell. Returns (owner, face), sorted by owner.
+        Face binning snaps box edges to cell lines within SNAP, so a point that close to a line also
+        gets the faces of the cell across it (this also gives points on the grid's far edge the last
+        cell). Returns (owner, face), sorted by owner.
         """
-        ix, iy = self.cell_of(xy)
-        far = self.origin + self.cell * (np.array(self.shape) + SNAP)
-        ix = np.where((ix == self.shape[0]) & (xy[:, 0] <= far[0]), self.shape[0] - 1, ix)
-        iy = np.where((iy == self.shape[1]) & (xy[:, 1] <= far[1]), self.shape[1] - 1, iy)
-        valid = (ix >= 0) & (ix < self.shape[0]) & (iy >= 0) & (iy < self.shape[1])
-        cell_id = np.where(valid, ix * self.shape[1] + iy, 0)
-        counts = np.where(valid, self.starts[cell_id + 1] - self.starts[cell_id], 0)
-        owner, slot = expand_ranges(self.starts[cell_id], counts)
-        return owner, self.faces[slot]
+        q = np.nan_to_num((xy - self.origin) / self.cell, nan=-2.0)
+        q = np.clip(q, -2.0, np.array(self.shape) + 1.0)
+        index = np.floor(q)
+        frac = q - index
+        index = index.astype(np.int64)
+        shifts = {0: np.ones_like(frac, dtype=bool), -1: frac < SNAP, 1: frac > 1 - SNAP}
+        owners, cells = [], []
+        for sx in (0, -1, 1):
+            for sy in (0, -1, 1):
+                chosen = np.flatnonzero(shifts[sx][:, 0] & shifts[sy][:, 1])
+                ix, iy = index[chosen, 0] + sx, index[chosen, 1] + sy
+                valid = (ix >= 0) & (ix < self.shape[0]) & (iy >= 0) & (iy < self.shape[1])
+                owners.append(chosen[valid])
+                cells.append(ix[valid] * self.shape[1] + iy[valid])
+        point, cell_id = np.concatenate(owners), np.concatenate(cells)
+        if len(point) > len(owners[0]):
+            order = np.argsort(point, kind="stable")
+            point, cell_id = point[order], cell_id[order]
+        slot_owner, slot = expand_ranges(self.starts[cell_id], self.starts[cell_id + 1] - self.starts[cell_id])
+        return point[slot_owner], self.faces[slot]
 
     def cells_in_boxes(self, box_min: np.ndarray, box_max: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Cells overlapping each query box, shapes (N, 2) [m]. Returns (owner, cell id), sorted by owner."""

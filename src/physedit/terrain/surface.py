@@ -50,15 +50,14 @@ class TopSurface:
         if self.face_ids.size == 0:
             return
         tri = triangles[self.face_ids]
-        self.origin_xy = tri[:, 0, :2]
         e1 = tri[:, 1] - tri[:, 0]
         e2 = tri[:, 2] - tri[:, 0]
         det = e1[:, 0] * e2[:, 1] - e2[:, 0] * e1[:, 1]
-        # Rows of the inverse of [e1 e2] (xy): barycentric (u, v) = inverse @ (p - v0).
-        self.inverse = np.stack([e2[:, 1], -e2[:, 0], -e1[:, 1], e1[:, 0]], axis=1) / det[:, None]
-        self.z0 = tri[:, 0, 2]
-        self.dz = np.stack([e1[:, 2], e2[:, 2]], axis=1)
-        self.grid = FaceGrid.build(tri[:, :, :2].min(axis=1), tri[:, :, :2].max(axis=1))
+        # Per face, one row (gathered once per query): the first vertex (x, y, z), the rows of the
+        # inverse of [e1 e2] in xy, so (u, v) = inverse @ (p - v0), and the z rises along e1 and e2.
+        inverse = np.stack([e2[:, 1], -e2[:, 0], -e1[:, 1], e1[:, 0]], axis=1) / det[:, None]
+        self.table = np.column_stack([tri[:, 0], inverse, e1[:, 2], e2[:, 2]])
+        self.grid = FaceGrid.build(tri[:, :, :2])
 
     @property
     def empty(self) -> bool:
@@ -66,12 +65,12 @@ class TopSurface:
 
     def covering(self, xy: np.ndarray, owner: np.ndarray, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """For candidate pairs (point owner, local face), whether the face covers the point and its height there."""
-        d = xy[owner] - self.origin_xy[local]
-        inv = self.inverse[local]
-        u = inv[:, 0] * d[:, 0] + inv[:, 1] * d[:, 1]
-        v = inv[:, 2] * d[:, 0] + inv[:, 3] * d[:, 1]
+        row = self.table[local]
+        dx, dy = xy[owner, 0] - row[:, 0], xy[owner, 1] - row[:, 1]
+        u = row[:, 3] * dx + row[:, 4] * dy
+        v = row[:, 5] * dx + row[:, 6] * dy
         inside = (u >= -BARYCENTRIC_SLACK) & (v >= -BARYCENTRIC_SLACK) & (u + v <= 1 + BARYCENTRIC_SLACK)
-        z = self.z0[local] + u * self.dz[local, 0] + v * self.dz[local, 1]
+        z = row[:, 2] + u * row[:, 7] + v * row[:, 8]
         return inside, z
 
     def covering_faces(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -104,6 +104,11 @@ class Terrain:
         return self._height_range
 
     @property
+    def top_surface(self) -> TopSurface:
+        """The upward faces, binned for exact point location (used by the height-field error)."""
+        return self._top
+
+    @property
     def face_normals(self) -> np.ndarray:
         """Unit normals of every mesh face. Shape (F, 3)."""
         return self._normals
