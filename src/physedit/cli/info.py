@@ -7,8 +7,12 @@ import json
 
 import numpy as np
 
-from physedit.motion import forward_kinematics, read_bvh
-from physedit.motion.bvh import UNITS
+from physedit import __version__
+from physedit.motion import Motion, forward_kinematics, read_bvh
+from physedit.motion.units import UNITS
+
+#: Version of the --json layout; bumped when a key changes meaning or disappears.
+INFO_SCHEMA = 1
 
 
 def add_parser(subcommands: argparse._SubParsersAction) -> None:
@@ -21,9 +25,9 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=run)
 
 
-def clip_summary(motion) -> dict:  # noqa: ANN001
+def clip_summary(motion: Motion) -> dict:
     """The figures ``info`` prints, as plain numbers in SI units."""
-    positions = forward_kinematics(motion)
+    first_frame = forward_kinematics(motion[:1])[0]
     root_xy = motion.root_translation[:, :2]
     return {
         "file": motion.source,
@@ -34,7 +38,8 @@ def clip_summary(motion) -> dict:  # noqa: ANN001
         "duration_s": motion.duration,
         "unit": motion.skeleton.layout.unit,
         "metres_per_unit": motion.skeleton.layout.metres_per_unit,
-        "height_m": float(np.ptp(positions[0, :, 2])),
+        "up_axis": motion.skeleton.layout.up_axis,
+        "height_m": float(np.ptp(first_frame[:, 2])),
         "root_height_range_m": [float(motion.root_translation[:, 2].min()), float(motion.root_translation[:, 2].max())],
         "distance_walked_m": float(np.sum(np.linalg.norm(np.diff(root_xy, axis=0), axis=1))),
         "dropped_frames": [{"file_frame": d.file_frame, "reason": d.reason} for d in motion.dropped_frames],
@@ -44,8 +49,9 @@ def clip_summary(motion) -> dict:  # noqa: ANN001
 def run(args: argparse.Namespace) -> int:
     motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis, keep_tpose=args.keep_tpose)
     summary = clip_summary(motion)
+    summary["unit_detected"] = args.unit is None
     if args.json:
-        print(json.dumps(summary, indent=2))
+        print(json.dumps({"meta": {"schema": INFO_SCHEMA, "physedit": __version__}, **summary}, indent=2))
         return 0
     dropped = ", ".join(f"frame {d['file_frame']} ({d['reason']})" for d in summary["dropped_frames"]) or "nothing"
     low, high = summary["root_height_range_m"]
@@ -53,7 +59,8 @@ def run(args: argparse.Namespace) -> int:
         f"{summary['file']}\n"
         f"  joints      {summary['joints']} (+{summary['end_sites']} End Sites)\n"
         f"  frames      {summary['frames']} at {summary['fps']:.4g} fps, {summary['duration_s']:.2f} s\n"
-        f"  unit        {summary['unit']} ({summary['metres_per_unit']:.6g} m per unit)\n"
+        f"  unit        {summary['unit']} ({summary['metres_per_unit']:.6g} m per unit, "
+        f"{'detected' if summary['unit_detected'] else 'given'}), {summary['up_axis'].upper()} up in the file\n"
         f"  height      {summary['height_m']:.2f} m (first frame, lowest to highest joint)\n"
         f"  root height {low:.2f}-{high:.2f} m\n"
         f"  walked      {summary['distance_walked_m']:.2f} m (root path on the ground plane)\n"

@@ -134,9 +134,9 @@ def _is_synthetic_tpose(angles: np.ndarray, first_capture: int) -> bool:
         angles: Shape (n, channels), the leading frames' rotation channels [deg].
         first_capture: Index of the first frame after 0 that is not all zero.
     """
-    if angles.shape[1] == 0 or np.max(np.abs(angles[0])) > _TPOSE_MAX_ANGLE:
-        return False
     capture = angles[first_capture : first_capture + 6]
+    if angles.shape[1] == 0 or len(capture) < 3 or np.max(np.abs(angles[0])) > _TPOSE_MAX_ANGLE:
+        return False  # too short a capture to tell a jump from motion, or not near rest
     steps = [_mean_step(a, b) for a, b in zip(capture[1:], capture[:-1])]
     jump = _mean_step(angles[0], angles[first_capture])
     return jump > 1.0 and jump > 5.0 * (np.median(steps) if steps else 0.0)
@@ -314,6 +314,12 @@ def _euler_columns(file_q: np.ndarray, channels, names) -> list[np.ndarray | Non
             angles = rotations.to_euler(file_q[:, members], full, degrees=True)  # (T, k, 3)
         else:
             angles = np.zeros(file_q.shape[:1] + (len(members), 3))
+        if len(order) == 2:
+            # R_A(a) R_B(b) has two Euler triples, (a, b, 0) and (a + 180, 180 - b, 180): take the
+            # one whose third angle (the axis without a channel) is zero.
+            flip = np.abs(angles[..., 2]) > 90.0
+            alternative = (angles + [180.0, 0.0, 180.0]) * [1.0, -1.0, 1.0] + [0.0, 180.0, 0.0]
+            angles = np.where(flip[..., None], (alternative + 180.0) % 360.0 - 180.0, angles)
         if len(order) < 3:
             stored = rotations.from_euler(angles[..., : len(order)], order, degrees=True) if order else rotations.IDENTITY_WXYZ
             lost = np.max(rotations.angle_between(stored, file_q[:, members]), axis=0)

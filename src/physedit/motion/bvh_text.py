@@ -15,7 +15,6 @@ from physedit.errors import InputFileError, PhyseditWarning
 from physedit.motion.skeleton import POSITION_CHANNELS, ROTATION_CHANNELS
 
 _KNOWN_CHANNELS = POSITION_CHANNELS + ROTATION_CHANNELS
-_KEYWORDS = ("ROOT", "JOINT", "END", "OFFSET", "CHANNELS", "{", "}")
 
 
 @dataclass
@@ -135,8 +134,8 @@ def _parse_hierarchy(path: Path, lines: list[str], motion_line: int) -> tuple[li
                 raise InputFileError(path, f"JOINT {where}", line)
             if stack and stack[-1] < 0:
                 raise InputFileError(path, "a joint cannot be inside an End Site", line)
-            words = tokens.rest_of_line(line)
-            if not words or words[0].upper() in _KEYWORDS:
+            words = tokens.rest_of_line(line)  # the name is on the keyword's line ("ROOT Root" is fine)
+            if not words:
                 raise InputFileError(path, f"{token} has no name", line)
             name = " ".join(words)  # some exporters keep spaces in bone names
             if any(j.name == name for j in joints):
@@ -187,7 +186,7 @@ def _header(path: Path, lines: list[str], index: int, label: str) -> tuple[str, 
         index += 1
     if index >= len(lines):
         raise InputFileError(path, f"file ends before '{label}' (truncated?)", len(lines))
-    text = lines[index].strip()
+    text = " ".join(lines[index].split())  # "Frame\tTime:" and doubled spaces read as "Frame Time:"
     if not text.lower().startswith(label.lower()):
         raise InputFileError(path, f"expected '{label} ...', found {text[:40]!r}", index + 1)
     return text[len(label):].strip(), index

@@ -62,7 +62,7 @@ def _world_planes(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     world_p = np.empty((skeleton.num_joints, 3, motion.num_frames))
     world_q[0] = local[0]
     world_p[0] = motion.root_translation.T
-    moving = None if motion.joint_translations is None else motion.joint_translations.transpose(1, 2, 0)
+    moving = None if motion.joint_translations is None else np.ascontiguousarray(motion.joint_translations.transpose(1, 2, 0))
     # Parents come before children, so one pass in index order is enough.
     for joint in range(1, skeleton.num_joints):
         parent = skeleton.parents[joint]
@@ -71,7 +71,7 @@ def _world_planes(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         # (a1 + a2 j)(b1 + b2 j) = (a1 b1 - a2 conj(b2)) + (a1 b2 + a2 conj(b1)) j, as j z = conj(z) j.
         world_q[joint, 0] = a1 * b1 - a2 * np.conj(b2)
         world_q[joint, 1] = a1 * b2 + a2 * np.conj(b1)
-        if moving is not None and skeleton.has_position_channels(joint):
+        if moving is not None:
             _rotate_offset(a1, a2, world_p[parent], moving[joint], world_p[joint])
         elif np.any(skeleton.offsets[joint]):
             # Scalars: the rest offset is the same every frame.

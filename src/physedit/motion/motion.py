@@ -43,9 +43,11 @@ class Motion:
         root_translation: Shape (T, 3), root joint position in [m], world Z up.
         rotations_wxyz: Shape (T, J, 4), local joint rotations relative to the parent, unit quaternions
             (w, x, y, z), expressed in world-aligned rest axes (Z up).
-        joint_translations: Shape (T, J, 3) or None: local translations in [m] replacing the rest
-            offset of joints that have BVH position channels (other rows equal the offsets); None when
-            no non-root joint has position channels.
+        joint_translations: Shape (T, J, 3) or None: every joint's local translation in [m], used
+            instead of the rest offsets (row 0 is ignored: root_translation holds it). The reader
+            fills it when a non-root joint has BVH position channels; the other rows then equal the
+            offsets (a BVH file can store other values only for joints with position channels).
+            None: every joint is at its rest offset.
         dropped_frames: What the loader left out of the source file.
         source: Path of the file the motion came from, if any.
     """
