@@ -21,32 +21,34 @@ AREA_SAMPLES = 1_000_000
 MATCH_TOLERANCE_M = 1e-3
 
 
-def _line_crossings(a: np.ndarray, b: np.ndarray, low: float, high: float) -> np.ndarray:
-    """Points where segments a->b cross the integer level lines of a linear coordinate.
+def _line_crossings(a: np.ndarray, b: np.ndarray, low: float, high: float) -> tuple[np.ndarray, np.ndarray]:
+    """Where segments a->b cross the integer level lines of a linear coordinate, ends excluded.
 
     Args:
         a, b: The coordinate at the segment ends. Shape (E,).
         low, high: Only levels in [low, high] count.
 
     Returns:
-        (segment, t): segment index and parameter along it of every crossing. Shape (2, K).
+        (segment, t): segment index and parameter in (0, 1) along it of every crossing.
     """
     first = np.ceil(np.maximum(np.minimum(a, b), low) - 1e-9)
     last = np.floor(np.minimum(np.maximum(a, b), high) + 1e-9)
     moving = np.abs(b - a) > 1e-12
     counts = np.where(moving, np.maximum(last - first + 1, 0), 0).astype(np.int64)
     segment, level = expand_ranges(first.astype(np.int64), counts)
-    t = np.clip((level - a[segment]) / (b[segment] - a[segment]), 0.0, 1.0)
-    return np.stack([segment, t])
+    t = (level - a[segment]) / (b[segment] - a[segment])
+    interior = (t > 1e-9) & (t < 1 - 1e-9)  # the ends are mesh vertices, counted already
+    return segment[interior], t[interior]
 
 
 def _overlay_vertices(terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:  # noqa: ANN001
     """All vertices of the overlay of the mesh's upward faces and the twin's triangles. Shape (M, 2)."""
-    surface = terrain.top_surface
-    triangles = terrain.mesh.triangles[surface.face_ids]
-    gx, gy = np.meshgrid(x, y)
-    edges = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])[:, :, :2]
-    start, end = edges[:, 0], edges[:, 1]
+    faces = terrain.mesh.faces[terrain.top_surface.face_ids]
+    vertices = terrain.mesh.vertices[:, :2]
+    pairs = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    key = np.unique(pairs[:, 0] * len(vertices) + pairs[:, 1])  # each shared edge once
+    edges = np.column_stack([key // len(vertices), key % len(vertices)])
+    start, end = vertices[edges[:, 0]], vertices[edges[:, 1]]
     dx, dy = x[1] - x[0], y[1] - y[0]
     # Grid coordinates: columns u, rows v; the cell diagonals are the lines u - v = integer.
     u0, u1 = (start[:, 0] - x[0]) / dx, (end[:, 0] - x[0]) / dx
@@ -57,10 +59,11 @@ def _overlay_vertices(terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:  # n
         _line_crossings(v0, v1, 0, nrow - 1),
         _line_crossings(u0 - v0, u1 - v1, -(nrow - 1), ncol - 1),
     ]
-    segment, t = np.concatenate(crossings, axis=1)
-    segment = segment.astype(np.int64)
+    segment = np.concatenate([c[0] for c in crossings])
+    t = np.concatenate([c[1] for c in crossings])
     on_edges = start[segment] + t[:, None] * (end[segment] - start[segment])
-    return np.concatenate([np.column_stack([gx.ravel(), gy.ravel()]), triangles[:, :, :2].reshape(-1, 2), on_edges])
+    gx, gy = np.meshgrid(x, y)
+    return np.concatenate([np.column_stack([gx.ravel(), gy.ravel()]), vertices[np.unique(faces)], on_edges])
 
 
 def _max_gap(terrain, points: np.ndarray, twin_height: Callable) -> float:  # noqa: ANN001

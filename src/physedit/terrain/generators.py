@@ -8,13 +8,16 @@ parameters in ``Terrain.parameters``, so it can be made again.
 from __future__ import annotations
 
 import numpy as np
+import trimesh
 
 from physedit.errors import ParameterError
-from physedit.terrain.geometry import along_direction, check_bounds, grid_mesh, rectilinear_mesh
+from physedit.terrain.geometry import along_direction, check_bounds, grid_axis, grid_mesh, rectilinear_mesh
 from physedit.terrain.terrain import Terrain
 
 #: The default footprint [[xmin, ymin], [xmax, ymax]] [m].
 DEFAULT_BOUNDS = ((-10.0, -10.0), (10.0, 10.0))
+#: Number of plane waves summed by ``bumps``.
+BUMP_WAVES = 48
 
 
 def _terrain(mesh, kind: str, **parameters) -> Terrain:  # noqa: ANN001
@@ -145,3 +148,141 @@ def step(height: float = 0.15, length: float | None = None, direction_deg: float
     mesh = _levels_along(edges, levels, direction_deg, box)
     return _terrain(mesh, "step", height=float(height), length=length, direction_deg=float(direction_deg),
                     position=float(position), bounds=box)
+
+
+def bumps(amplitude: float = 0.1, wavelength: float = 2.0, seed: int = 0, resolution: float = 0.05,
+          bounds=DEFAULT_BOUNDS) -> Terrain:  # noqa: ANN001
+    """Smooth random bumps: a sum of plane waves with random headings and phases, on a grid.
+
+    The wavelengths spread by a factor e^(+-0.3) around ``wavelength``; the field is shifted to mean
+    zero and scaled so its largest |height| on the grid is ``amplitude``.
+
+    Args:
+        amplitude: Largest deviation from z = 0 [m], > 0.
+        wavelength: Typical distance between crests [m], > 0 (a few grid cells at least).
+        seed: Random seed; the same seed gives the same terrain.
+        resolution: Grid spacing [m]; the mesh is the exact triangulation of the samples.
+        bounds: Footprint [[xmin, ymin], [xmax, ymax]] [m].
+    """
+    if not (amplitude > 0 and wavelength > 0):
+        raise ParameterError(f"bumps need amplitude > 0 m and wavelength > 0 m, got {amplitude}, {wavelength}")
+    if wavelength < 3 * resolution:
+        raise ParameterError(f"bumps wavelength {wavelength} m is under 3 grid cells ({resolution} m each)")
+    box = check_bounds(bounds)
+    rng = np.random.default_rng(seed)
+    heading = rng.uniform(0, 2 * np.pi, BUMP_WAVES)
+    wavenumber = 2 * np.pi / (wavelength * np.exp(rng.uniform(-0.3, 0.3, BUMP_WAVES)))
+    phase = rng.uniform(0, 2 * np.pi, BUMP_WAVES)
+    x = grid_axis(box[0, 0], box[1, 0], resolution)
+    y = grid_axis(box[0, 1], box[1, 1], resolution)
+    along_x = np.outer(x, wavenumber * np.cos(heading)) + phase  # (nx, K)
+    along_y = np.outer(y, wavenumber * np.sin(heading))  # (ny, K)
+    # cos(a + b) = cos a cos b - sin a sin b, summed over the waves as two matrix products.
+    heights = np.cos(along_y) @ np.cos(along_x).T - np.sin(along_y) @ np.sin(along_x).T
+    heights -= heights.mean()
+    heights *= amplitude / np.abs(heights).max()
+    return _terrain(grid_mesh(x, y, heights), "bumps", amplitude=float(amplitude), wavelength=float(wavelength),
+                    seed=int(seed), resolution=float(resolution), bounds=box)
+
+
+def rough_bumps(amplitude: float = 0.08, wavelength: float = 2.5, detail_amplitude: float = 0.03,
+                detail_wavelength: float = 0.6, seed: int = 0, resolution: float = 0.05,
+                bounds=DEFAULT_BOUNDS) -> Terrain:  # noqa: ANN001
+    """Bumps with a finer, rougher layer on top: the sum of two ``bumps`` fields on one grid (exact).
+
+    Args:
+        amplitude, wavelength: The large bumps [m] (as in ``bumps``).
+        detail_amplitude, detail_wavelength: The fine layer [m].
+        seed: Random seed of the large bumps; the fine layer uses seed + 1.
+        resolution: Grid spacing of both layers [m].
+        bounds: Footprint [[xmin, ymin], [xmax, ymax]] [m].
+    """
+    layers = [
+        bumps(amplitude, wavelength, seed, resolution, bounds),
+        bumps(detail_amplitude, detail_wavelength, seed + 1, resolution, bounds),
+    ]
+    combined = compose(layers, mode="sum", resolution=resolution)
+    return _terrain(combined.mesh, "rough_bumps", amplitude=float(amplitude), wavelength=float(wavelength),
+                    detail_amplitude=float(detail_amplitude), detail_wavelength=float(detail_wavelength),
+                    seed=int(seed), resolution=float(resolution), bounds=check_bounds(bounds))
+
+
+def rubble_blocks(block_height=(0.02, 0.10), block_size=(0.15, 0.5), density: float = 0.3, seed: int = 0,
+                  region=((-4.0, -1.5), (4.0, 1.5))) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # noqa: ANN001
+    """The random blocks ``rubble`` places (same arguments): lower corners (N, 2), upper corners (N, 2) [m]
+    and heights (N,) [m]. Blocks are axis-aligned, may overlap, and are cut at the region's edge."""
+    low_h, high_h = map(float, block_height)
+    low_s, high_s = map(float, block_size)
+    if not (0 <= low_h <= high_h and high_h > 0 and 0 < low_s <= high_s and 0 < density <= 2):
+        raise ParameterError(
+            "rubble needs 0 <= block_height[0] <= block_height[1] (not both 0), 0 < block_size[0] <= "
+            f"block_size[1] and 0 < density <= 2, got {block_height}, {block_size}, {density}"
+        )
+    area = check_bounds(region)
+    rng = np.random.default_rng(seed)
+    count = max(1, int(round(density * np.prod(area[1] - area[0]) / ((low_s + high_s) / 2) ** 2)))
+    centre = rng.uniform(area[0], area[1], (count, 2))
+    size = rng.uniform(low_s, high_s, (count, 2))
+    heights = rng.uniform(low_h, high_h, count)
+    lower = np.clip(centre - size / 2, area[0], area[1])
+    upper = np.clip(centre + size / 2, area[0], area[1])
+    return lower, upper, heights
+
+
+def rubble(block_height=(0.02, 0.10), block_size=(0.15, 0.5), density: float = 0.3, seed: int = 0,
+           region=((-4.0, -1.5), (4.0, 1.5)), bounds=DEFAULT_BOUNDS) -> Terrain:  # noqa: ANN001
+    """Random rectangular blocks on level ground, exact (flat tops, vertical sides; overlaps stack to the tallest).
+
+    Args:
+        block_height: Range of block heights [m] (uniform).
+        block_size: Range of block side lengths [m] (uniform, each side drawn on its own).
+        density: Sum of block areas over the region's area (before overlaps), in (0, 2].
+        seed: Random seed.
+        region: Where the blocks lie [[xmin, ymin], [xmax, ymax]] [m]; by default a walkway 8 m long
+            along x and 3 m wide, centred on the origin.
+        bounds: Footprint [[xmin, ymin], [xmax, ymax]] [m], containing the region.
+    """
+    box = check_bounds(bounds)
+    lower, upper, heights = rubble_blocks(block_height, block_size, density, seed, region)
+    if np.any(lower < box[0]) or np.any(upper > box[1]):
+        raise ParameterError(f"rubble region {np.asarray(region).tolist()} must lie inside bounds {box.tolist()}")
+    xs = np.unique(np.r_[box[:, 0], lower[:, 0], upper[:, 0]])
+    ys = np.unique(np.r_[box[:, 1], lower[:, 1], upper[:, 1]])
+    levels = np.zeros((len(ys) - 1, len(xs) - 1))
+    i0, i1 = np.searchsorted(xs, lower[:, 0]), np.searchsorted(xs, upper[:, 0])
+    j0, j1 = np.searchsorted(ys, lower[:, 1]), np.searchsorted(ys, upper[:, 1])
+    for k in np.argsort(heights):  # taller blocks last, so they win where blocks overlap
+        levels[j0[k]:j1[k], i0[k]:i1[k]] = heights[k]
+    return _terrain(rectilinear_mesh(xs, ys, levels), "rubble", block_height=block_height, block_size=block_size,
+                    density=float(density), seed=int(seed), region=region, bounds=box)
+
+
+def compose(terrains, mode: str = "max", resolution: float = 0.05) -> Terrain:  # noqa: ANN001
+    """Combine terrains into one.
+
+    Args:
+        terrains: Two or more Terrains.
+        mode: "max": the union of the surfaces (the highest one wherever any exists), exact; put
+            features along a path by translating them (``Terrain.translated``) or giving them
+            their own bounds. "sum": heights added where all of them exist, sampled on a grid of
+            ``resolution`` over the common footprint (exact when all are grids with that spacing
+            over that footprint; step edges elsewhere become one-cell ramps).
+        resolution: Grid spacing for "sum" [m].
+    """
+    parts = list(terrains)
+    if len(parts) < 2:
+        raise ParameterError(f"compose needs at least two terrains, got {len(parts)}")
+    recorded = {"mode": mode, "parts": [part.parameters for part in parts]}
+    if mode == "max":
+        mesh = trimesh.util.concatenate([part.mesh for part in parts])
+        return _terrain(mesh, "compose", **recorded)
+    if mode != "sum":
+        raise ParameterError(f"compose mode must be 'max' or 'sum', got {mode!r}")
+    low = np.max([part.bounds[0] for part in parts], axis=0)
+    high = np.min([part.bounds[1] for part in parts], axis=0)
+    if np.any(high <= low):
+        raise ParameterError("compose(mode='sum'): the terrains' footprints do not overlap")
+    x, y = grid_axis(low[0], high[0], resolution), grid_axis(low[1], high[1], resolution)
+    points = np.stack(np.meshgrid(x, y), axis=-1)
+    heights = sum(part.height_at(points) for part in parts)
+    return _terrain(grid_mesh(x, y, heights), "compose", resolution=float(resolution), **recorded)
