@@ -24,7 +24,7 @@ import numpy as np
 from physedit.editing.jacobian import ancestors, point_jacobians
 from physedit.errors import ParameterError
 from physedit.motion import rotations
-from physedit.motion.kinematics import world_poses
+from physedit.motion.kinematics import WorldPoses, world_poses
 from physedit.motion.motion import Motion
 from physedit.motion.skeleton import Skeleton
 
@@ -80,11 +80,18 @@ def _frame_rotation(x0: np.ndarray, n0: np.ndarray, x1: np.ndarray, n1: np.ndarr
 
 
 def leg_plane_normals(hip: np.ndarray, knee: np.ndarray, ankle: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-    """Unit normals (N, 3) of the planes hip-knee-ankle; ``fallback`` (N, 3) where the leg is straight."""
+    """Unit normals (N, 3) of the planes hip-knee-ankle, on the side of the knee's hinge axis.
+
+    ``fallback`` (N, 3) is the hinge axis in the world: it replaces the normal where the leg is
+    straight, and a normal pointing against it (a knee bent backwards, by noise or hyperextension)
+    is turned round, so the IK bends the knee the way knees bend.
+    """
+    fallback = _unit(fallback)[0]
     normal, size = _unit(np.cross(knee - hip, ankle - knee))
     lengths = np.linalg.norm(knee - hip, axis=-1) * np.linalg.norm(ankle - knee, axis=-1)
+    normal = np.where((_dot(normal, fallback) < 0)[:, None], -normal, normal)
     straight = size < 1e-4 * lengths
-    return np.where(straight[:, None], _unit(fallback)[0], normal)
+    return np.where(straight[:, None], fallback, normal)
 
 
 def two_bone_ik(
@@ -155,10 +162,10 @@ def root_offsets_for_reach(
     half = np.sqrt(np.maximum(max_reach**2 - horizontal**2, 0.0))
     low = np.where(active, gap[..., 2] - half, -np.inf).max(axis=1)
     high = np.where(active, gap[..., 2] + half, np.inf).min(axis=1)
-    # Too close (inside min reach, e.g. a very high step): push up so |gap - s e_z| >= r_min on the
-    # side the foot already is (below the hip).
+    # Too close (inside min reach, e.g. a very high step): the foot stays at least r_min below the
+    # hip, gz - s <= -sqrt(r_min^2 - h^2), which bounds how far the root may sink.
     floor = np.sqrt(np.maximum(min_reach**2 - horizontal**2, 0.0))
-    high = np.minimum(high, np.where(active, gap[..., 2] - floor, np.inf).min(axis=1))
+    low = np.maximum(low, np.where(active, gap[..., 2] + floor, -np.inf).max(axis=1))
     feasible = low <= high
     shift = np.where(feasible, np.clip(0.0, low, high), 0.5 * (low + high))
     shift = np.where(np.isfinite(shift), shift, 0.0)
@@ -184,6 +191,7 @@ def solve_leg(
     plane_fallback: np.ndarray | None = None,
     reach: tuple[float, float] | None = None,
     joint_translations: np.ndarray | None = None,
+    poses: WorldPoses | None = None,
 ) -> np.ndarray:
     """Closed-form IK of one leg on many frames: new local rotations with the ankle on its target.
 
@@ -199,11 +207,14 @@ def solve_leg(
             the leg is straight; default the thigh-frame normal averaged over the given frames.
         reach: (min, max) hip-to-ankle distance in [m]; default the bone lengths' limits.
         joint_translations: Shape (N, J, 3) or None, as Motion.joint_translations.
+        poses: The world poses of (root, local_wxyz) when the caller has them (saves a forward
+            kinematics pass); computed when None.
 
     Returns:
         Shape (N, J, 4), the local rotations with hip, knee and ankle changed.
     """
-    poses = _poses(skeleton, root, local_wxyz, joint_translations)
+    if poses is None:
+        poses = _poses(skeleton, root, local_wxyz, joint_translations)
     pos, world = poses.positions, poses.orientations_wxyz
     hip, knee, ankle = pos[:, leg.hip], pos[:, leg.knee], pos[:, leg.ankle]
     thigh_world = world[:, leg.hip]

@@ -138,8 +138,12 @@ class EditResult:
         report: How the solve went.
         constraints: The constraint set the solver satisfied (after transplanting onto the terrain
             when ``physedit.edit`` detected it), or None when a solver was called without one.
+        original: The motion the edit started from: the input after the constraints' rigid
+            placement (so it lies where the terrain's features are), before any change; None when a
+            solver was called directly (then it is the solver's input).
     """
 
     motion: Motion
     report: EditReport
     constraints: Any = None
+    original: Motion | None = None

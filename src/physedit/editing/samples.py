@@ -158,12 +158,39 @@ class ConstraintSamples:
             np.concatenate([self.constraint, other.constraint + shift]),
         )
 
-    def positions(self, poses: WorldPoses) -> np.ndarray:
-        """Shape (K, 3), each sample's point position at its frame in [m]."""
-        return poses.positions[self.frames, self.joints] + rotations.rotate(
-            poses.orientations_wxyz[self.frames, self.joints], self.offsets
+    def positions(self, poses: WorldPoses, rows: np.ndarray | None = None) -> np.ndarray:
+        """Shape (K, 3), each sample's point position at its frame in [m].
+
+        Args:
+            poses: World poses of a motion (all frames), or of selected frames with ``rows``.
+            rows: Shape (K,), the row of ``poses`` holding each sample's frame; default the frames.
+        """
+        rows = self.frames if rows is None else rows
+        return poses.positions[rows, self.joints] + rotations.rotate(
+            poses.orientations_wxyz[rows, self.joints], self.offsets
         )
 
     def errors(self, poses: WorldPoses) -> np.ndarray:
         """Shape (K,), distance of each sample's point from its target in [m]."""
         return np.linalg.norm(self.positions(poses) - self.targets, axis=-1)
+
+
+@dataclass(frozen=True, eq=False)
+class EditProblem:
+    """Everything an editing solver needs besides the motion and the terrain.
+
+    Attributes:
+        samples: The constraints to meet (plants on their transplanted targets, user constraints).
+        foot_points: The points that must stay above the terrain in every frame (heels, balls, toe
+            tips); their name prefixes ("left_", "right_") also name the legs.
+        root_offset: Shape (T, 3) or None: an initial smooth root displacement in [m] (the
+            transplant's), applied before solving; None starts from the motion as it is.
+    """
+
+    samples: ConstraintSamples
+    foot_points: PointSet
+    root_offset: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.root_offset is not None:
+            object.__setattr__(self, "root_offset", _frozen(self.root_offset, float, (3,)))

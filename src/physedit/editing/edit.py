@@ -1,0 +1,225 @@
+"""``physedit.edit``: fit a clip onto a terrain with one of the editing solvers.
+
+The glue between the stages: contacts are detected and transplanted onto the terrain (or a
+constraint set is taken as given), flattened into an EditProblem, and handed to a solver.
+
+Every solver is a function with this signature (the registry maps a name to the module holding it)::
+
+    solve(motion: Motion, terrain: Terrain, problem: EditProblem, **options) -> EditResult
+
+``motion`` is the clip as the constraints see it (after their rigid placement, before any change);
+``problem`` holds the constraint samples, the foot points that must stay above the terrain, and the
+transplant's initial root offset; ``options`` are the solver's own keyword options (an unknown one
+raises ParameterError). The solver returns the edited motion and its EditReport; ``edit`` adds the
+constraint set and the starting motion to the result.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import replace
+from typing import Callable, Mapping
+
+import numpy as np
+
+from physedit.contacts import (
+    FOOT_POINT_NAMES,
+    ConstraintSet,
+    FootPoints,
+    detect_contacts,
+    find_foot_points,
+    point_positions,
+    root_height_offset,
+    transplant,
+)
+from physedit.editing.ik import minimal_rotation
+from physedit.editing.result import EditResult
+from physedit.editing.samples import ConstraintSamples, EditProblem, PointSet
+from physedit.errors import ParameterError
+from physedit.motion import rotations
+from physedit.motion.motion import Motion
+from physedit.motion.skeleton import Skeleton
+
+#: Solver name -> module with the ``solve`` function above.
+SOLVERS: Mapping[str, str] = {
+    "spline": "physedit.editing.spline_solver",
+    "spacetime": "physedit.editing.spacetime",
+}
+
+Solver = Callable[..., EditResult]
+
+
+def solver_function(name: str) -> Solver:
+    """The ``solve`` function registered under ``name``; the error lists the solvers."""
+    if name not in SOLVERS:
+        raise ParameterError(f"unknown solver {name!r}; solvers are {', '.join(SOLVERS)}")
+    return importlib.import_module(SOLVERS[name]).solve
+
+
+def edit(
+    motion: Motion,
+    terrain,  # noqa: ANN001  (physedit.terrain.Terrain)
+    constraints: ConstraintSet | None = None,
+    solver: str = "spline",
+    *,
+    place: bool = True,
+    foot_points: FootPoints | None = None,
+    **options: object,
+) -> EditResult:
+    """Fit ``motion`` onto ``terrain``: planted feet on the surface, no foot point below it.
+
+    Args:
+        motion: The clip (as loaded: metres, Z up).
+        terrain: The terrain (physedit.terrain.Terrain, or anything with height_at, normal_at and
+            vertical_distance).
+        constraints: What to keep; None detects the foot contacts and transplants them onto the
+            terrain (physedit.contacts.detect_contacts and transplant). A given set is used as it
+            is: its targets are on the terrain already and its placement is applied to the clip.
+        solver: "spline" (Lee & Shin hierarchical displacement maps) or "spacetime" (Gleicher).
+        place: With detected constraints, lay the clip's path along +x through the origin first,
+            where the shipped terrains have their features (stairs are crossed, not walked along).
+        foot_points: The skeleton's foot points; found by joint name when None.
+        **options: The solver's options (physedit.editing.spline_solver.SplineOptions for "spline").
+
+    Returns:
+        The edited motion, the solver's report, the constraints and the starting motion.
+    """
+    solve = solver_function(solver)
+    foot_points = foot_points or find_foot_points(motion.skeleton)
+    if constraints is None:
+        contacts = detect_contacts(motion, points=foot_points)
+        moved = transplant(motion, contacts, terrain, place=place)
+        start = moved.placement.apply(motion) if moved.placement else motion
+        constraints = rigid_step_targets(moved.constraints, start, foot_points, terrain)
+    else:
+        constraints.check_against(motion)
+        start = constraints.placement.apply(motion) if constraints.placement else motion
+    offset = root_height_offset(_where_they_were(start, constraints, foot_points), constraints, motion.num_frames)
+    root_offset = np.zeros((motion.num_frames, 3))
+    root_offset[:, 2] = offset
+    problem = EditProblem(
+        samples=constraint_samples(motion.skeleton, constraints, foot_points),
+        foot_points=foot_point_set(motion.skeleton, foot_points),
+        root_offset=root_offset,
+    )
+    result = solve(start, terrain, problem, **options)
+    return replace(result, constraints=constraints, original=start)
+
+
+def rigid_step_targets(
+    constraints: ConstraintSet, start: Motion, foot_points: FootPoints, terrain  # noqa: ANN001
+) -> ConstraintSet:
+    """Transplanted foot targets made rigid per step, so one foot can meet all of them at once.
+
+    The transplant takes each point's target from its own contact frames (medians) and moves it
+    straight up or down onto the terrain; the distances between the points of one foot then differ
+    from the foot's (by 3 mm on flat ground, 8 mm between heel and ball on a 10 degree slope, a
+    stair rise when heel and ball land on different treads) and no pose meets all of them. Here a
+    step's footprint (the foot's points in one run of overlapping constraints) is instead the foot's
+    own shape at one frame (the middle of the frames all its points are planted), centred where
+    the transplant put the footprint, turned as a rigid body from the vertical to the mean terrain
+    normal under it, and lifted just enough that no point is below its transplanted height (on
+    stairs the whole foot stands on the highest tread under it).
+
+    Args:
+        constraints: Transplanted constraints (targets on the terrain).
+        start: The clip as placed for those constraints (before any root offset).
+        foot_points: The skeleton's foot points.
+        terrain: The terrain (normal_at).
+    """
+    items = list(constraints)
+    targets = np.array([c.target for c in items]).reshape(-1, 3)
+    names = foot_points.names
+    shape = point_positions(start, names, foot_points)  # (T, P, 3)
+    out = targets.copy()
+    for step in _steps(items):
+        points = {items[i].point: i for i in step}  # a point has one target per step
+        if len(points) < 2:
+            continue
+        rows = np.array(list(points.values()))
+        first = max(items[i].first for i in rows)
+        last = min(items[i].last for i in rows)
+        if first > last:
+            first, last = min(items[i].first for i in step), max(items[i].last for i in step)
+        frame = (first + last) // 2
+        before = shape[frame, [names.index(p) for p in points]]
+        centre = before.mean(axis=0)
+        turn = minimal_rotation(np.array([0.0, 0.0, 1.0]), terrain.normal_at(targets[rows, :2]).mean(axis=0))
+        placed = rotations.rotate(turn, before - centre)
+        placed[:, :2] += targets[rows, :2].mean(axis=0)
+        placed[:, 2] += (targets[rows, 2] - placed[:, 2]).max()
+        for point, row in zip(points, placed):
+            out[[i for i in step if items[i].point == point]] = row
+    return constraints.with_constraints([c.with_target(t, c.orientation_wxyz) for c, t in zip(items, out)])
+
+
+def _where_they_were(start: Motion, constraints: ConstraintSet, foot_points: FootPoints) -> ConstraintSet:
+    """The constraints with each target replaced by where its point was in ``start`` (median over
+    the constraint's frames): the source that root_height_offset measures the terrain's lift from."""
+    items = list(constraints)
+    if not items:
+        return constraints
+    names = sorted({c.point for c in items})
+    positions = point_positions(start, names, foot_points)
+    return constraints.with_constraints(
+        [c.with_target(np.median(positions[c.first : c.last + 1, names.index(c.point)], axis=0)) for c in items]
+    )
+
+
+def _steps(items: list) -> list[list[int]]:
+    """Indices of foot-point constraints grouped into steps: per foot, runs of overlapping or
+    adjacent frame ranges."""
+    steps: list[list[int]] = []
+    by_foot: dict[str, list[int]] = {}
+    for index, c in enumerate(items):
+        if c.point in FOOT_POINT_NAMES:
+            by_foot.setdefault(c.point.split("_")[0], []).append(index)
+    for indices in by_foot.values():
+        indices.sort(key=lambda i: items[i].first)
+        current, reach = [indices[0]], items[indices[0]].last
+        for i in indices[1:]:
+            if items[i].first <= reach + 1:
+                current.append(i)
+                reach = max(reach, items[i].last)
+            else:
+                steps.append(current)
+                current, reach = [i], items[i].last
+        steps.append(current)
+    return steps
+
+
+def foot_point_set(skeleton: Skeleton, foot_points: FootPoints) -> PointSet:
+    """The foot points as joint indices and offsets."""
+    names = foot_points.names
+    return PointSet(
+        names,
+        [skeleton.index(foot_points[name].joint) for name in names],
+        np.array([foot_points[name].offset for name in names], dtype=float).reshape(-1, 3),
+    )
+
+
+def constraint_samples(skeleton: Skeleton, constraints: ConstraintSet, foot_points: FootPoints) -> ConstraintSamples:
+    """A constraint set flattened to one sample per constrained frame.
+
+    A foot point ("left_heel") on its usual joint takes its offset from ``foot_points``; any other
+    point is the origin of the constraint's joint.
+    """
+    items = list(constraints)
+    if not items:
+        return ConstraintSamples.empty()
+    offsets = [
+        foot_points[c.point].offset if c.point in foot_points and foot_points[c.point].joint == c.joint else (0.0, 0.0, 0.0)
+        for c in items
+    ]
+    orientations = np.array(
+        [c.orientation_wxyz if c.orientation_wxyz is not None else np.full(4, np.nan) for c in items]
+    )
+    return ConstraintSamples.from_ranges(
+        [c.point for c in items],
+        [skeleton.index(c.joint) for c in items],
+        np.array(offsets, dtype=float),
+        [c.first for c in items],
+        [c.last for c in items],
+        np.array([c.target for c in items]),
+        orientations,
+    )

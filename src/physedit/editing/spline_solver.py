@@ -1,0 +1,378 @@
+"""The spline solver: Lee & Shin's hierarchical displacement maps, then rounds of terrain clearance.
+
+Lee & Shin 1999, "A hierarchical approach to interactive motion editing for human-like figures". Per
+level k (knot spacing h_k, from about a second of frames halving down to a few frames):
+
+1. IK at every constrained frame, starting from the current motion m_{k-1} (``frame_ik``);
+2. the displacement there: root d = p_IK - p, joints d = log(q^-1 q_IK) (shorter hemisphere);
+3. per group of degrees of freedom, a uniform cubic B-spline of spacing h_k fitted by regularised
+   least squares to the displacements at the frames that constrain that group (a leg's joints only
+   where that foot has constraints, so a swing leg's change is interpolated between its footholds);
+4. m_k = m_{k-1} (+) d(t); stop as soon as every constraint is within the tolerance.
+
+An optional final pass runs the IK once more and adds its (small) correction exactly at the
+constrained frames, faded out smoothly over ``blend_frames`` into the frames around them. Then every
+foot point is checked against the terrain in every frame; where one is below it, clearance targets
+(the point lifted to ``clearance_m`` above the surface, with a few frames of margin) join the
+constraints and the solved clip is refined again (levels from a quarter second down), until no
+point is below.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, fields
+
+import numpy as np
+import scipy.sparse as sp
+
+from physedit.editing.bspline import UniformCubicBSpline
+from physedit.editing.displacement import apply_displacement
+from physedit.editing.frame_ik import FrameIK, FramePoses
+from physedit.editing.result import EditReport, EditResult
+from physedit.editing.samples import ConstraintSamples, EditProblem
+from physedit.errors import ParameterError
+from physedit.motion import rotations
+from physedit.motion.kinematics import world_poses
+from physedit.motion.motion import Motion
+
+SOLVER_NAME = "spline"
+
+#: Knot spacing [s] that clearance rounds start refining from: about a swing's duration.
+CLEARANCE_SPACING_S = 0.25
+
+
+@dataclass(frozen=True)
+class SplineOptions:
+    """Options of the spline solver (``physedit.edit(..., solver="spline", **options)``).
+
+    Attributes:
+        tolerance_m: Constraint tolerance that ends the level hierarchy in [m].
+        coarsest_spacing_s: Knot spacing of the first level in [s].
+        finest_spacing_frames: Smallest knot spacing in [frames]; default fps / 30 (4 frames at 120 fps),
+            at least 2.
+        fit: How a level's B-spline is fitted to the IK displacements: "mba" (multilevel B-spline
+            approximation, as Lee & Shin: control points are weighted means of the data) or "lsq"
+            (regularised least squares, closer per level but may overshoot between sparse data).
+        regularization: Magnitude penalty of the "lsq" fit, relative to one data frame.
+        smoothness: Bending penalty of the "lsq" fit (second differences of control points).
+        foot_orientation: "terrain" (the sole follows the terrain normal) or "keep" (the original's).
+        final_ik: Run the exact per-frame IK pass after the levels.
+        blend_frames: Width of the final pass's fade into unconstrained frames in [frames];
+            default twice the finest spacing.
+        clearance_m: Height above the terrain that clearance targets lift a point to in [m].
+        penetration_tolerance_m: Depth below the terrain that counts as penetration in [m].
+        max_clearance_rounds: Rounds of clearance constraints at most.
+        clearance_pad_frames: Frames on each side of a penetration that also get clearance targets.
+    """
+
+    tolerance_m: float = 1e-3
+    coarsest_spacing_s: float = 1.0
+    finest_spacing_frames: float | None = None
+    fit: str = "mba"
+    regularization: float = 1e-2
+    smoothness: float = 0.0
+    foot_orientation: str = "terrain"
+    final_ik: bool = True
+    blend_frames: float | None = None
+    clearance_m: float = 2e-3
+    penetration_tolerance_m: float = 5e-4
+    max_clearance_rounds: int = 8
+    clearance_pad_frames: int = 2
+
+    @classmethod
+    def from_kwargs(cls, **options: object) -> "SplineOptions":
+        """Options from keyword arguments; an unknown name raises ParameterError listing the valid ones."""
+        valid = {f.name for f in fields(cls)}
+        unknown = sorted(set(options) - valid)
+        if unknown:
+            raise ParameterError(
+                f"unknown option(s) {', '.join(unknown)} for the spline solver; valid: {', '.join(sorted(valid))}"
+            )
+        chosen = cls(**options)  # type: ignore[arg-type]
+        if chosen.tolerance_m <= 0 or chosen.coarsest_spacing_s <= 0:
+            raise ParameterError("tolerance_m and coarsest_spacing_s must be positive")
+        if chosen.fit not in ("mba", "lsq"):
+            raise ParameterError(f'fit must be "mba" or "lsq", got {chosen.fit!r}')
+        if chosen.finest_spacing_frames is not None and chosen.finest_spacing_frames < 1:
+            raise ParameterError(f"finest_spacing_frames must be at least 1, got {chosen.finest_spacing_frames}")
+        return chosen
+
+    def spacings(self, fps: float) -> list[float]:
+        """Knot spacings of the levels in [frames], coarsest first, halving."""
+        finest = self.finest_frames(fps)
+        spacing = max(self.coarsest_spacing_s * fps, finest)
+        out = [spacing]
+        while out[-1] / 2 >= finest * (1 - 1e-9):
+            out.append(out[-1] / 2)
+        return out
+
+    def finest_frames(self, fps: float) -> float:
+        if self.finest_spacing_frames is not None:
+            return float(self.finest_spacing_frames)
+        return max(2.0, fps / 30.0)
+
+
+def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> EditResult:  # noqa: ANN001
+    """Edit ``motion`` so it meets ``problem``'s constraints on ``terrain`` (the spline solver).
+
+    Args:
+        motion: The original motion.
+        terrain: A terrain with ``vertical_distance`` and ``normal_at`` (physedit.terrain.Terrain).
+        problem: Constraint samples, foot points and an optional initial root offset.
+        **options: Fields of SplineOptions.
+
+    Returns:
+        The edited motion and its report.
+    """
+    opts = SplineOptions.from_kwargs(**options)
+    started = time.perf_counter()
+    frame_ik = FrameIK(motion, problem.foot_points, terrain, opts.foot_orientation)
+    spacings = opts.spacings(motion.fps)
+    # Clearance rounds refine the solved motion from the spacing of a swing (a quarter second) down.
+    refine = [h for h in spacings if h <= CLEARANCE_SPACING_S * motion.fps] or spacings[-1:]
+    bases = _Bases(motion.num_frames)
+    history: list[float] = []
+    messages: list[str] = []
+    edited = motion
+    if problem.root_offset is not None:
+        edited = apply_displacement(motion, problem.root_offset, np.zeros((motion.num_frames, motion.skeleton.num_joints, 3)))
+    samples = problem.samples
+    edited, levels_used = _hierarchy(edited, samples, frame_ik, spacings, bases, opts, history)
+    iterations = levels_used + int(opts.final_ik)
+    clearance = ConstraintSamples.empty()
+    rounds = 0
+    while True:
+        added = _clearance_samples(edited, terrain, problem, samples, opts)
+        if len(added) == 0:
+            break
+        if rounds == opts.max_clearance_rounds:
+            messages.append(
+                f"{len(added)} foot-point samples still below the terrain after {rounds} clearance rounds"
+            )
+            break
+        clearance = clearance.concatenate(added)
+        samples = problem.samples.concatenate(clearance)
+        edited, used = _hierarchy(edited, samples, frame_ik, refine, bases, opts, history)
+        iterations += used + int(opts.final_ik)
+        rounds += 1
+    errors = problem.samples.errors(world_poses(edited))
+    converged = bool((errors.max(initial=0.0) <= opts.tolerance_m) and not messages)
+    report = EditReport(
+        solver=SOLVER_NAME,
+        converged=converged,
+        tolerance_m=opts.tolerance_m,
+        constraint_points=problem.samples.names,
+        constraint_frames=problem.samples.frames,
+        constraint_errors_m=errors,
+        levels=levels_used,
+        knot_spacings=tuple(spacings[:levels_used]),
+        iterations=iterations,
+        time_s=time.perf_counter() - started,
+        history_m=tuple(history),
+        details={
+            "clearance_rounds": rounds,
+            "clearance_samples": len(clearance),
+            "final_ik": opts.final_ik,
+            "finest_spacing_frames": opts.finest_frames(motion.fps),
+            "foot_orientation": opts.foot_orientation,
+        },
+        messages=tuple(messages),
+    )
+    return EditResult(edited, report)
+
+
+def _hierarchy(
+    current: Motion,
+    samples: ConstraintSamples,
+    frame_ik: FrameIK,
+    spacings: list[float],
+    bases: "_Bases",
+    opts: SplineOptions,
+    history: list[float],
+) -> tuple[Motion, int]:
+    """The levels of displacement maps, then the final pass; returns the motion and the levels used."""
+    if len(samples) == 0:
+        return current, 0
+    used = 0
+    for level, spacing in enumerate(spacings):
+        target = frame_ik.solve(current, samples)
+        root_step, rotation_step = _fitted_displacement(current, target, spacing, bases, opts)
+        current = apply_displacement(current, root_step, rotation_step)
+        used = level + 1
+        history.append(float(samples.errors(world_poses(current)).max()))
+        if history[-1] <= opts.tolerance_m:
+            break
+    if opts.final_ik:
+        target = frame_ik.solve(current, samples, exact=True)
+        blend = opts.blend_frames if opts.blend_frames is not None else 2 * opts.finest_frames(current.fps)
+        root_step, rotation_step = _blended_correction(current, target, blend)
+        current = apply_displacement(current, root_step, rotation_step)
+        history.append(float(samples.errors(world_poses(current)).max()))
+    return current, used
+
+
+class _Bases:
+    """B-spline bases over all frames, one per knot spacing, built once per solve."""
+
+    def __init__(self, num_frames: int):
+        self.num_frames = num_frames
+        self._by_spacing: dict[float, tuple[UniformCubicBSpline, sp.csr_matrix]] = {}
+
+    def __call__(self, spacing: float) -> tuple[UniformCubicBSpline, sp.csr_matrix]:
+        if spacing not in self._by_spacing:
+            spline = UniformCubicBSpline(self.num_frames, spacing)
+            self._by_spacing[spacing] = (spline, spline.basis())
+        return self._by_spacing[spacing]
+
+
+def _displacement_at(current: Motion, target: FramePoses) -> np.ndarray:
+    """Shape (F, 3 + 3J): root translation change, then each joint's rotation vector, at the frames."""
+    root = target.root - current.root_translation[target.frames]
+    relative = rotations.multiply(rotations.conjugate(current.rotations_wxyz[target.frames]), target.local_wxyz)
+    return np.concatenate([root, rotations.log(relative).reshape(len(root), -1)], axis=1)
+
+
+def _column_groups(target: FramePoses) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(rows of target.frames, displacement columns) per group of joints constrained on the same frames."""
+    constrained = target.constrained
+    patterns, group = np.unique(constrained.T, axis=0, return_inverse=True)
+    group = group.reshape(-1)
+    out = []
+    for index, pattern in enumerate(patterns):
+        if not pattern.any():
+            continue
+        joints = np.flatnonzero(group == index)
+        columns = np.concatenate([np.arange(3 + 3 * j, 6 + 3 * j) for j in joints])
+        if 0 in joints:  # the root's rotation travels with the root translation
+            columns = np.concatenate([[0, 1, 2], columns])
+        out.append((np.flatnonzero(pattern), columns))
+    return out
+
+
+def _split(displacement: np.ndarray, joints: int) -> tuple[np.ndarray, np.ndarray]:
+    return displacement[:, :3], displacement[:, 3:].reshape(len(displacement), joints, 3)
+
+
+def _fitted_displacement(
+    current: Motion, target: FramePoses, spacing: float, bases: _Bases, opts: SplineOptions
+) -> tuple[np.ndarray, np.ndarray]:
+    """One level: B-splines of knot spacing ``spacing`` fitted to the IK displacements, on all frames."""
+    data = _displacement_at(current, target)
+    spline, basis = bases(spacing)
+    mask = _column_mask(target)
+    if opts.fit == "mba":
+        controls = mba_controls(basis[target.frames], data, mask)
+    else:
+        controls = np.zeros((spline.num_controls, data.shape[1]))
+        for rows, columns in _column_groups(target):
+            values = data[np.ix_(rows, columns)]
+            controls[:, columns] = spline.fit(target.frames[rows], values, opts.regularization, opts.smoothness)
+    return _split(np.asarray(basis @ controls), current.skeleton.num_joints)
+
+
+def _column_mask(target: FramePoses) -> np.ndarray:
+    """Shape (F, 3 + 3J): which displacement values are data (root translation with the root)."""
+    joints = np.repeat(target.constrained, 3, axis=1)
+    return np.concatenate([joints[:, :3], joints], axis=1)
+
+
+def mba_controls(basis: sp.csr_matrix, values: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
+    """Control points by multilevel B-spline approximation (Lee, Wolberg & Shin 1997), one level.
+
+    Each datum d_c alone would be met by the smallest control change phi_kc = w_kc d_c / sum_l w_lc^2
+    (w the basis weights of its span); every control point takes the w^2-weighted mean of the phi
+    its data propose. Controls are averages of the data, so the curve never overshoots them, and a
+    control point no datum touches stays zero; the next, finer level fits what is left.
+
+    Args:
+        basis: Sparse (K, n), the basis at the data frames (UniformCubicBSpline.basis).
+        values: Shape (K, D), data.
+        mask: Shape (K, D) bool, which values are data (default all); the others are ignored.
+
+    Returns:
+        Shape (n, D), control points.
+    """
+    squares = basis.multiply(basis).tocsr()
+    cubes = squares.multiply(basis).tocsr()
+    own = np.asarray(squares.sum(axis=1))  # (K, 1): sum_l w_lc^2 of each datum
+    weights = np.ones(values.shape) if mask is None else mask.astype(float)
+    proposals = np.asarray(cubes.T @ (weights * values / own))  # sum_c w_kc^3 d_c / own_c
+    support = np.asarray(squares.T @ weights)
+    return proposals / np.where(support > 0, support, 1.0)
+
+
+def _fade(x: np.ndarray) -> np.ndarray:
+    """1 at x = 0 falling to 0 at x >= 1 with zero slope at both ends (1 - smoothstep)."""
+    x = np.clip(x, 0.0, 1.0)
+    return 1.0 - x * x * (3.0 - 2.0 * x)
+
+
+def _blended_correction(current: Motion, target: FramePoses, width: float) -> tuple[np.ndarray, np.ndarray]:
+    """The final pass: the IK correction exactly at constrained frames, faded out over ``width`` frames.
+
+    Between constrained frames a and b a frame t gets c(a) f((t-a)/w) (1-u) + c(b) f((b-t)/w) u, with
+    f = 1 - smoothstep and u = smoothstep((t-a)/(b-a)): the correction and its slope are continuous.
+    """
+    data = _displacement_at(current, target)
+    frames = np.arange(current.num_frames)
+    full = np.zeros((current.num_frames, data.shape[1]))
+    for rows, columns in _column_groups(target):
+        known = target.frames[rows]
+        values = data[np.ix_(rows, columns)]
+        right = np.searchsorted(known, frames)  # first known frame >= t
+        left = right - 1
+        exact = (right < len(known)) & (known[np.minimum(right, len(known) - 1)] == frames)
+        has_left, has_right = left >= 0, right < len(known)
+        a = known[np.maximum(left, 0)]
+        b = known[np.minimum(right, len(known) - 1)]
+        u = np.where(has_left & has_right, 1.0 - _fade((frames - a) / np.maximum(b - a, 1)), 0.0)
+        u = np.where(has_left, u, 1.0)
+        weight_left = np.where(has_left, _fade((frames - a) / width) * (1.0 - u), 0.0)
+        weight_right = np.where(has_right, _fade((b - frames) / width) * u, 0.0)
+        blended = (
+            weight_left[:, None] * values[np.maximum(left, 0)] + weight_right[:, None] * values[np.minimum(right, len(known) - 1)]
+        )
+        blended[exact] = values[right[exact]]
+        full[:, columns] = blended
+    return _split(full, current.skeleton.num_joints)
+
+
+def _clearance_samples(
+    edited: Motion, terrain, problem: EditProblem, samples: ConstraintSamples, opts: SplineOptions  # noqa: ANN001
+) -> ConstraintSamples:
+    """Targets lifting every foot point that is below the terrain (and a few frames around) above it.
+
+    Points already constrained at a frame are left to their constraint.
+    """
+    points = problem.foot_points
+    positions = points.positions(world_poses(edited))  # (T, P, 3)
+    height = terrain.vertical_distance(positions)  # (T, P), positive above
+    below = height < -opts.penetration_tolerance_m
+    taken = np.zeros_like(below)
+    index = {name: i for i, name in enumerate(points.names)}
+    for name, frame in zip(samples.names, samples.frames):
+        if name in index:
+            taken[frame, index[name]] = True
+    below &= ~taken
+    if not below.any():
+        return ConstraintSamples.empty()
+    pad = opts.clearance_pad_frames
+    near = below.copy()
+    for shift in range(1, pad + 1):
+        near[shift:] |= below[:-shift]
+        near[:-shift] |= below[shift:]
+    near &= ~taken
+    frames, which = np.nonzero(near)
+    lifted = positions[frames, which].copy()
+    lifted[:, 2] += np.maximum(opts.clearance_m - height[frames, which], 0.0)
+    first = int(samples.constraint.max()) + 1 if len(samples) else 0
+    return ConstraintSamples(
+        tuple(points.names[w] for w in which),
+        frames,
+        points.joints[which],
+        points.offsets[which],
+        lifted,
+        np.full((len(frames), 4), np.nan),
+        first + np.arange(len(frames)),
+    )
