@@ -1,0 +1,265 @@
+"""BVH files read into a Motion: metres, world Z up, the converter's synthetic frames dropped.
+
+BVH Euler angles are intrinsic and applied in channel order: channels "Zrotation Yrotation Xrotation"
+mean R = Rz @ Ry @ Rx. A joint's position channels replace its OFFSET as its local translation
+(component by component, when only some are present). The Y-up file is turned Z up by the +90 degree
+rotation about X that MuJoCo's CMU humanoid uses, BVH (x, y, z) -> world (x, -z, y); offsets, root
+positions and every local rotation are conjugated by it, so the rest pose keeps its shape and stands
+up along world Z. See docs/bvh.md.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from physedit.errors import InputFileError, ParameterError, PhyseditWarning
+from physedit.motion import rotations
+from physedit.motion.bvh_text import ParsedFile, ParsedJoint, parse_bvh_text
+from physedit.motion.motion import DroppedFrame, Motion
+from physedit.motion.skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, FileLayout, Skeleton
+from physedit.motion.units import detect_unit, metres_per_unit
+
+__all__ = ["axis_rotation", "read_bvh"]
+
+_Y_UP_TO_Z_UP = rotations.from_euler(np.array([90.0, 0.0, 0.0]), "XYZ", degrees=True)
+#: Largest rotation [deg] of any channel in a frame 0 that can be the converter's synthetic T-pose.
+_TPOSE_MAX_ANGLE = 30.0
+_GLITCH = "all-zero glitch frame before the capture"
+
+
+def axis_rotation(up_axis: str) -> np.ndarray:
+    """The rotation taking the file's axes to world axes (Z up)."""
+    if up_axis == "y":
+        return _Y_UP_TO_Z_UP
+    if up_axis == "z":
+        return rotations.IDENTITY_WXYZ
+    raise ParameterError(f"up_axis must be 'y' or 'z', got {up_axis!r}")
+
+
+def _axis_map(axis_q: np.ndarray) -> dict[str, tuple[str, float]]:
+    """File axis letter -> (world axis letter, sign) under the file-to-world rotation.
+
+    Both supported up axes map axes onto axes, so a rotation of angle a about file axis i is a
+    rotation of sign * a about one world axis: Euler angles convert by relabelling, with no
+    quaternion arithmetic (B q1 q2 q3 B^-1 = (B q1 B^-1)(B q2 B^-1)(B q3 B^-1)).
+    """
+    matrix = rotations.to_matrix(axis_q)
+    out = {}
+    for i, axis in enumerate("XYZ"):
+        j = int(np.argmax(np.abs(matrix[:, i])))
+        out[axis] = ("XYZ"[j], float(np.sign(matrix[j, i])))
+    return out
+
+
+def _world_euler(order: str, axis_map: dict[str, tuple[str, float]]) -> tuple[str, np.ndarray]:
+    """The world-axes Euler order and per-angle signs equal to the file-axes ``order``."""
+    return "".join(axis_map[a][0] for a in order), np.array([axis_map[a][1] for a in order])
+
+
+def _rotation_columns(joints: list[ParsedJoint]) -> list[tuple[str, list[int]]]:
+    """Per joint, its rotation order (e.g. "ZYX", "" if none) and the MOTION columns of those channels."""
+    out = []
+    column = 0
+    for joint in joints:
+        picked = [(c[0], column + k) for k, c in enumerate(joint.channels) if c in ROTATION_CHANNELS]
+        out.append(("".join(axis for axis, _ in picked), [col for _, col in picked]))
+        column += len(joint.channels)
+    return out
+
+
+def _position_columns(joints: list[ParsedJoint]) -> list[tuple[int, int, int]]:
+    """(joint, axis 0-2, column) for every position channel."""
+    out = []
+    column = 0
+    for index, joint in enumerate(joints):
+        out += [(index, "XYZ".index(c[0]), column + k) for k, c in enumerate(joint.channels) if c in POSITION_CHANNELS]
+        column += len(joint.channels)
+    return out
+
+
+def _rest_points(parsed: ParsedFile) -> np.ndarray:
+    """Shape (J + E, 3): rest positions of every joint and End Site, file units and axes."""
+    points = np.zeros((len(parsed.joints), 3))
+    for index, joint in enumerate(parsed.joints):
+        points[index] = joint.offset + (points[joint.parent] if joint.parent >= 0 else 0.0)
+    sites = [points[parent] + offset for parent, offset in parsed.end_sites]
+    return np.vstack([points] + sites) if sites else points
+
+
+def _choose_unit(path: Path, parsed: ParsedFile, up_index: int, unit: str | None) -> str:
+    """The explicit unit, or the one that makes the rest skeleton a standing human (warning if unsure)."""
+    extents = np.ptp(_rest_points(parsed), axis=0)
+    height = float(extents[up_index])
+    if height < 0.5 * extents.max():
+        warnings.warn(
+            f"{path}: the rest skeleton is {height:.4g} units tall along the up axis but {extents.max():.4g} "
+            "along another: is the up_axis right?",
+            PhyseditWarning,
+            stacklevel=3,
+        )
+        height = float(extents.max())
+    if unit is not None:
+        metres_per_unit(unit)
+        return unit
+    unit, confident = detect_unit(height)
+    if not confident:
+        warnings.warn(
+            f"{path}: rest skeleton is {height:.4g} file units tall, not a standing human in any known unit; "
+            f"assuming {unit!r} (pass unit= to override)",
+            PhyseditWarning,
+            stacklevel=3,
+        )
+    return unit
+
+
+def _mean_step(a: np.ndarray, b: np.ndarray) -> float:
+    """Mean over channels of the angle change [deg], wrapped so that a 360 degree jump counts as none."""
+    return float(np.mean(np.abs((a - b + 180.0) % 360.0 - 180.0)))
+
+
+def _is_synthetic_tpose(angles: np.ndarray, first_capture: int) -> bool:
+    """Frame 0 near rest and far from the capture that follows (cgspeed's converter adds one).
+
+    Args:
+        angles: Shape (n, channels), the leading frames' rotation channels [deg].
+        first_capture: Index of the first frame after 0 that is not all zero.
+    """
+    capture = angles[first_capture : first_capture + 6]
+    if angles.shape[1] == 0 or len(capture) < 3 or np.max(np.abs(angles[0])) > _TPOSE_MAX_ANGLE:
+        return False  # too short a capture to tell a jump from motion, or not near rest
+    steps = [_mean_step(a, b) for a, b in zip(capture[1:], capture[:-1])]
+    jump = _mean_step(angles[0], angles[first_capture])
+    return jump > 1.0 and jump > 5.0 * (np.median(steps) if steps else 0.0)
+
+
+def _synthetic_frames(rows: np.ndarray, rotation_cols: list[int], keep_tpose: bool) -> list[DroppedFrame]:
+    """Leading frames that were not captured: the converter's T-pose and all-zero glitch rows.
+
+    All-zero rows count as glitches only when a frame that is not all zero follows them; a file
+    that is all zeros after frame 0 (a rest pose held still) keeps every frame.
+    """
+    first_capture = 1
+    while first_capture < len(rows) and not rows[first_capture].any():
+        first_capture += 1
+    if first_capture == len(rows):
+        return []
+    dropped = []
+    if not keep_tpose:
+        if _is_synthetic_tpose(rows[: first_capture + 6][:, rotation_cols], first_capture):
+            dropped.append(DroppedFrame(0, "synthetic T-pose (near-rest rotations, discontinuous with the capture)"))
+        elif not rows[0].any():
+            dropped.append(DroppedFrame(0, _GLITCH))
+    return dropped + [DroppedFrame(frame, _GLITCH) for frame in range(1, first_capture)]
+
+
+def _local_rotations(rows: np.ndarray, orders: list[tuple[str, list[int]]], axis_map) -> np.ndarray:  # noqa: ANN001
+    """Shape (T, J, 4): local rotations in world axes, one batched Euler conversion per rotation order."""
+    local_q = np.empty((rows.shape[0], len(orders), 4))
+    groups: dict[str, list[int]] = {}
+    for joint, (order, _) in enumerate(orders):
+        groups.setdefault(order, []).append(joint)
+    for order, members in groups.items():
+        if not order:
+            local_q[:, members] = rotations.IDENTITY_WXYZ
+            continue
+        world_order, signs = _world_euler(order, axis_map)
+        angles = rows[:, np.array([orders[j][1] for j in members])]  # (T, k, len(order)) [deg]
+        if np.any(signs < 0):
+            angles *= signs
+        quats = rotations.from_euler(angles, world_order, degrees=True)
+        if len(members) == len(orders):
+            local_q = quats
+        else:
+            local_q[:, members] = quats
+    # The w >= 0 representative, in place: one pass over the largest array of the load.
+    np.negative(local_q, out=local_q, where=local_q[..., :1] < 0.0)
+    return local_q
+
+
+def read_bvh(
+    path: str | os.PathLike,
+    unit: str | None = None,
+    up_axis: str = "y",
+    keep_tpose: bool = False,
+) -> Motion:
+    """Read a BVH file into a Motion in metres, world Z up.
+
+    Args:
+        path: The BVH file.
+        unit: The file's length unit (a key of UNITS: "m", "cm", "mm", "inch", "cmu"); None detects it
+            from the rest skeleton's height, with a PhyseditWarning when no unit makes it a human.
+        up_axis: "y" (BVH's convention, converted to Z up) or "z" for files that are Z up already.
+        keep_tpose: Keep frame 0 even when it is a synthetic T-pose (leading all-zero frames after it
+            are still dropped).
+
+    Returns:
+        The motion; ``dropped_frames`` lists the file frames left out (also said in a PhyseditWarning).
+
+    Raises:
+        InputFileError: the file is missing or malformed (the message gives the line).
+        ParameterError: an unknown unit or up axis.
+    """
+    axis_q = axis_rotation(up_axis)
+    if unit is not None:
+        metres_per_unit(unit)
+    path = Path(path)
+    try:
+        # Bytes then decode: a third of the time of a text-mode read, and splitlines takes any line end.
+        text = path.read_bytes().decode("utf-8", errors="replace")
+    except OSError as error:
+        raise InputFileError(path, f"cannot read: {error.strerror or error}") from None
+    parsed = parse_bvh_text(path, text)
+    joints = parsed.joints
+    unit = _choose_unit(path, parsed, {"y": 1, "z": 2}[up_axis], unit)
+    scale = metres_per_unit(unit)
+
+    orders = _rotation_columns(joints)
+    rows = parsed.rows
+    dropped = _synthetic_frames(rows, [c for _, cols in orders for c in cols], keep_tpose)
+    if dropped:
+        warnings.warn(
+            f"{path}: dropped file frame(s) {', '.join(str(d.file_frame) for d in dropped)}: "
+            + "; ".join(dict.fromkeys(d.reason for d in dropped)),
+            PhyseditWarning,
+            stacklevel=2,
+        )
+        drop = [d.file_frame for d in dropped]
+        rows = rows[len(drop) :] if drop == list(range(len(drop))) else np.delete(rows, drop, axis=0)
+    frames = rows.shape[0]
+
+    offsets_file = np.array([j.offset for j in joints])
+    positions = _position_columns(joints)
+    inner = sorted({joint for joint, _, _ in positions if joint > 0})
+    moving = [0] + inner  # joints whose translation can change per frame
+    translations = np.repeat(offsets_file[moving][None], frames, axis=0)  # (T, len(moving), 3) file units
+    for joint, axis, column in positions:
+        translations[:, moving.index(joint), axis] = rows[:, column]
+    translations = rotations.rotate(axis_q, translations * scale)
+    offsets = rotations.rotate(axis_q, offsets_file * scale)
+    joint_translations = None
+    if inner:
+        joint_translations = np.repeat(offsets[None], frames, axis=0)
+        joint_translations[:, moving] = translations
+
+    skeleton = Skeleton(
+        joint_names=tuple(j.name for j in joints),
+        parents=np.array([j.parent for j in joints]),
+        offsets=offsets,
+        channels=tuple(j.channels for j in joints),
+        end_site_parents=np.array([s[0] for s in parsed.end_sites], dtype=int),
+        end_site_offsets=rotations.rotate(axis_q, np.array([s[1] for s in parsed.end_sites]).reshape(-1, 3) * scale),
+        layout=FileLayout(unit=unit, metres_per_unit=scale, up_axis=up_axis),
+    )
+    return Motion(
+        skeleton=skeleton,
+        fps=1.0 / parsed.frame_time,
+        root_translation=translations[:, 0],
+        rotations_wxyz=_local_rotations(rows, orders, _axis_map(axis_q)),
+        joint_translations=joint_translations,
+        dropped_frames=tuple(dropped),
+        source=str(path),
+    )
