@@ -3,6 +3,14 @@
 Conventions: SI units (metres, seconds, radians, kilograms), world Z up, quaternions (w, x, y, z).
 """
 
+from physedit.contacts import (
+    ConstraintSet,
+    detect_contacts,
+    point_positions,
+    read_constraints,
+    transplant,
+    write_constraints,
+)
 from physedit.errors import InputFileError, ParameterError, PhyseditError, PhyseditWarning, SolverError
 from physedit.motion import (
     Motion,
@@ -12,10 +20,12 @@ from physedit.motion import (
     world_poses,
     write_bvh,
 )
+from physedit.terrain import Terrain, load_terrain
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "ConstraintSet",
     "InputFileError",
     "Motion",
     "ParameterError",
@@ -23,8 +33,15 @@ __all__ = [
     "PhyseditWarning",
     "Skeleton",
     "SolverError",
+    "Terrain",
+    "detect_contacts",
     "forward_kinematics",
+    "load_terrain",
+    "point_positions",
     "read_bvh",
+    "read_constraints",
+    "transplant",
     "world_poses",
     "write_bvh",
+    "write_constraints",
 ]

@@ -1,0 +1,58 @@
+"""Foot contacts: foot points by skeleton convention, detection, constraint sets, transplant onto terrain."""
+
+from physedit.contacts.constraints import Constraint, ConstraintSet
+from physedit.contacts.constraints_json import read_constraints, write_constraints
+from physedit.contacts.detection import detect_contacts, estimate_ground
+from physedit.contacts.footpoints import (
+    CONVENTIONS,
+    FOOT_POINT_NAMES,
+    FootPoint,
+    FootPoints,
+    find_foot_points,
+    point_positions,
+)
+from physedit.contacts.gait import GaitCycle, GaitSummary, gait_cycles, summarize
+from physedit.contacts.ground import FootprintGround, PlaneGround
+from physedit.contacts.phases import PHASE_KINDS, ContactPhase, ContactPhases, Step
+from physedit.contacts.placement import Placement, place_along_x
+from physedit.contacts.signals import ContactThresholds
+from physedit.contacts.transplant import (
+    TransplantResult,
+    constraints_from_contacts,
+    root_height_offset,
+    transplant,
+    transplant_constraints,
+)
+
+__all__ = [
+    "CONVENTIONS",
+    "FOOT_POINT_NAMES",
+    "PHASE_KINDS",
+    "Constraint",
+    "ConstraintSet",
+    "ContactPhase",
+    "ContactPhases",
+    "ContactThresholds",
+    "FootPoint",
+    "FootPoints",
+    "FootprintGround",
+    "GaitCycle",
+    "GaitSummary",
+    "Placement",
+    "PlaneGround",
+    "Step",
+    "TransplantResult",
+    "constraints_from_contacts",
+    "detect_contacts",
+    "estimate_ground",
+    "find_foot_points",
+    "gait_cycles",
+    "place_along_x",
+    "point_positions",
+    "read_constraints",
+    "root_height_offset",
+    "summarize",
+    "transplant",
+    "transplant_constraints",
+    "write_constraints",
+]

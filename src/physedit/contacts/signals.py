@@ -1,0 +1,170 @@
+"""Per-point contact signals: smoothed speed, height above a floor track, hysteresis, minimum durations."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+from scipy.signal import savgol_filter
+
+from physedit.errors import ParameterError
+
+
+@dataclass(frozen=True)
+class ContactThresholds:
+    """When a foot point counts as planted. Defaults work on all 13 shared CMU clips (docs/constraints.md).
+
+    A point enters contact when it is both low and slow (below the ``_on`` values) and leaves it when it
+    is high or fast (above the ``_off`` values); the gap between the two is the hysteresis.
+
+    Attributes:
+        height_on_m: Enter below this height above the point's floor track [m].
+        height_off_m: Leave above this height [m].
+        speed_on_mps: Enter below this speed [m/s].
+        speed_off_mps: Leave above this speed [m/s].
+        min_contact_s: Contacts shorter than this are dropped [s] (unless cut by the clip's start or end).
+        min_gap_s: Gaps between contacts shorter than this are closed [s].
+        rest_percentile: Percentile of a rest's heights taken as its level (see floor_track) [%].
+        smoothing_s: Savitzky-Golay window for positions and speeds [s].
+    """
+
+    height_on_m: float = 0.02
+    height_off_m: float = 0.05
+    speed_on_mps: float = 0.8
+    speed_off_mps: float = 1.2
+    min_contact_s: float = 0.1
+    min_gap_s: float = 0.05
+    rest_percentile: float = 10.0
+    smoothing_s: float = 0.04
+
+    def __post_init__(self) -> None:
+        for item in fields(self):
+            value = getattr(self, item.name)
+            if not np.isfinite(value) or value < 0:
+                raise ParameterError(f"{item.name} must be a non-negative number, got {value}")
+        if self.height_on_m > self.height_off_m or self.speed_on_mps > self.speed_off_mps:
+            raise ParameterError(
+                "the '_on' thresholds must not exceed the '_off' ones: got heights "
+                f"{self.height_on_m}/{self.height_off_m} m, speeds {self.speed_on_mps}/{self.speed_off_mps} m/s"
+            )
+        if self.rest_percentile > 100:
+            raise ParameterError(f"rest_percentile must be in [0, 100], got {self.rest_percentile}")
+
+    def frames(self, seconds: float, fps: float) -> int:
+        """A duration in [s] as a whole number of frames, rounded up."""
+        return int(np.ceil(seconds * fps - 1e-9))
+
+
+def smoothed(positions: np.ndarray, fps: float, smoothing_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Savitzky-Golay (quadratic) smoothed positions and velocities.
+
+    Args:
+        positions: Shape (T, P, 3) in [m].
+        fps: Frame rate [1/s].
+        smoothing_s: Window length [s]; at least 3 frames, at most the clip.
+
+    Returns:
+        Positions (T, P, 3) in [m] and velocities (T, P, 3) in [m/s].
+    """
+    frames = positions.shape[0]
+    window = max(3, 2 * int(round(smoothing_s * fps / 2)) + 1)
+    window = min(window, frames if frames % 2 else frames - 1)
+    if window < 3:
+        velocity = np.gradient(positions, axis=0) * fps if frames > 1 else np.zeros_like(positions)
+        return positions.copy(), velocity
+    smooth = savgol_filter(positions, window, 2, axis=0, mode="interp")
+    velocity = savgol_filter(positions, window, 2, deriv=1, delta=1.0 / fps, axis=0, mode="interp")
+    return smooth, velocity
+
+
+def floor_track(heights: np.ndarray, slow: np.ndarray, fps: float, thresholds: ContactThresholds) -> np.ndarray:
+    """The level of the foothold under each frame, from the point's own rests.
+
+    A rest is a stretch of slow frames (gaps under min_gap_s closed) lasting at least min_contact_s;
+    its level is the rest_percentile of its heights, so a slow approach, roll or lift measures above
+    the foothold it belongs to. Between rests the floor is the higher of the levels of the rests
+    before and after. Every foothold has a level of its own: a raised one visited once is found,
+    a floor that tilts or drifts is followed. NaN before the first and after the last rest.
+
+    Args:
+        heights: Shape (T, P) in [m].
+        slow: Shape (T, P) bool, frames slow enough to rest on something.
+        fps: Frame rate [1/s].
+        thresholds: For min_gap_s, min_contact_s and rest_percentile.
+    """
+    gap, shortest = thresholds.frames(thresholds.min_gap_s, fps), thresholds.frames(thresholds.min_contact_s, fps)
+    frames = np.arange(heights.shape[0])
+    floor = np.full(heights.shape, np.nan)
+    for column in range(heights.shape[1]):
+        rests = runs(drop_short(close_gaps(slow[:, column], gap), shortest))
+        if not rests:
+            continue
+        levels = np.array([np.percentile(heights[a : b + 1, column], thresholds.rest_percentile) for a, b in rests])
+        firsts, lasts = np.array(rests).T
+        before = np.searchsorted(lasts, frames, side="right") - 1  # last rest ending at or before t
+        after = np.searchsorted(firsts, frames, side="left")  # first rest starting at or after t
+        previous = np.where(before >= 0, levels[np.clip(before, 0, None)], np.nan)
+        following = np.where(after < len(rests), levels[np.clip(after, None, len(rests) - 1)], np.nan)
+        floor[:, column] = np.fmax(previous, following)
+        for (a, b), level in zip(rests, levels):
+            floor[a : b + 1, column] = level
+    return floor
+
+
+def hysteresis(enter: np.ndarray, stay: np.ndarray) -> np.ndarray:
+    """In contact from a frame where ``enter`` holds while ``stay`` keeps holding; shapes (T, ...) bool."""
+    frames = np.arange(enter.shape[0]).reshape((-1,) + (1,) * (enter.ndim - 1))
+    stay = stay | enter
+    last_enter = np.maximum.accumulate(np.where(enter, frames, -1), axis=0)
+    last_break = np.maximum.accumulate(np.where(~stay, frames, -1), axis=0)
+    return stay & (last_enter > last_break)
+
+
+def runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Inclusive (first, last) frames of the True runs of a (T,) bool array."""
+    padded = np.concatenate(([False], np.asarray(mask, dtype=bool), [False]))
+    edges = np.flatnonzero(np.diff(padded.astype(np.int8)))
+    return [(int(a), int(b) - 1) for a, b in zip(edges[::2], edges[1::2])]
+
+
+def close_gaps(mask: np.ndarray, max_frames: int) -> np.ndarray:
+    """Fill False runs shorter than ``max_frames`` that have True on both sides; (T,) bool."""
+    out = np.asarray(mask, dtype=bool).copy()
+    spans = runs(out)
+    for (_, end), (start, _) in zip(spans[:-1], spans[1:]):
+        if start - end - 1 < max_frames:
+            out[end + 1 : start] = True
+    return out
+
+
+def drop_short(mask: np.ndarray, min_frames: int) -> np.ndarray:
+    """Clear True runs shorter than ``min_frames``, except those cut by the start or end; (T,) bool."""
+    out = np.asarray(mask, dtype=bool).copy()
+    for first, last in runs(out):
+        if last - first + 1 < min_frames and first > 0 and last < len(out) - 1:
+            out[first : last + 1] = False
+    return out
+
+
+def clean(mask: np.ndarray, fps: float, thresholds: ContactThresholds) -> np.ndarray:
+    """Close short gaps, then drop short contacts, column by column of a (T, P) bool array."""
+    gap, shortest = thresholds.frames(thresholds.min_gap_s, fps), thresholds.frames(thresholds.min_contact_s, fps)
+    out = np.empty_like(mask, dtype=bool)
+    for column in range(mask.shape[1]):
+        out[:, column] = drop_short(close_gaps(mask[:, column], gap), shortest)
+    return out
+
+
+def point_contacts(
+    heights: np.ndarray, speeds: np.ndarray, fps: float, thresholds: ContactThresholds
+) -> tuple[np.ndarray, np.ndarray]:
+    """Contact per frame and point from heights above the ground [m] and speeds [m/s], shapes (T, P).
+
+    Returns:
+        (contact (T, P) bool, heights above the floor track (T, P) [m], NaN outside the rests' reach).
+    """
+    slow = speeds < thresholds.speed_on_mps
+    above_floor = heights - floor_track(heights, slow, fps, thresholds)
+    enter = (above_floor < thresholds.height_on_m) & (speeds < thresholds.speed_on_mps)
+    stay = (above_floor <= thresholds.height_off_m) & (speeds <= thresholds.speed_off_mps)
+    return clean(hysteresis(enter, stay), fps, thresholds), above_floor
