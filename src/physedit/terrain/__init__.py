@@ -13,6 +13,9 @@ from physedit.terrain.generators import (
     step,
 )
 from physedit.terrain.heightfield import HeightField
+from physedit.terrain.io import load_terrain, save_terrain
+from physedit.terrain.shipped import shipped, shipped_names
+from physedit.terrain.summary import terrain_summary
 from physedit.terrain.terrain import Terrain
 
 __all__ = [
@@ -22,10 +25,15 @@ __all__ = [
     "bumps",
     "compose",
     "flat",
+    "load_terrain",
     "rough_bumps",
     "rubble",
     "rubble_blocks",
+    "save_terrain",
+    "shipped",
+    "shipped_names",
     "slope",
     "stairs",
     "step",
+    "terrain_summary",
 ]

@@ -286,3 +286,15 @@ def compose(terrains, mode: str = "max", resolution: float = 0.05) -> Terrain:  
     points = np.stack(np.meshgrid(x, y), axis=-1)
     heights = sum(part.height_at(points) for part in parts)
     return _terrain(grid_mesh(x, y, heights), "compose", resolution=float(resolution), **recorded)
+
+
+#: The generators by kind name (``physedit terrain make KIND``); compose takes terrains, so it is not here.
+GENERATORS = {
+    "flat": flat,
+    "slope": slope,
+    "bumps": bumps,
+    "rough_bumps": rough_bumps,
+    "stairs": stairs,
+    "step": step,
+    "rubble": rubble,
+}
