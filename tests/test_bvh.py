@@ -134,6 +134,8 @@ def _quirk_text(quirk: str) -> tuple[str, str]:
         return plain, text.replace(first_row, short).replace("OFFSET 0.0000 10.0000 0.0000", "OFFSET 0 +10 -0")
     if quirk == "brace_on_name_line":
         return plain, plain.replace("\n\t{", " {").replace("ROOT Hips\n{", "ROOT Hips {")
+    if quirk == "utf8_byte_order_mark":
+        return plain, "\ufeff" + plain
     if quirk == "lowercase_channels":
         return plain, plain.replace("Xrotation", "XROTATION").replace("Yposition", "yposition")
     raise AssertionError(quirk)
@@ -141,7 +143,16 @@ def _quirk_text(quirk: str) -> tuple[str, str]:
 
 @pytest.mark.parametrize(
     "quirk",
-    ["tabs", "trailing_spaces", "crlf_lf_mix", "crlf", "short_numbers", "brace_on_name_line", "lowercase_channels"],
+    [
+        "tabs",
+        "trailing_spaces",
+        "crlf_lf_mix",
+        "crlf",
+        "short_numbers",
+        "brace_on_name_line",
+        "lowercase_channels",
+        "utf8_byte_order_mark",
+    ],
 )
 def test_text_quirks_read_like_plain_text(tmp_path, quirk):
     plain, quirky = _quirk_text(quirk)

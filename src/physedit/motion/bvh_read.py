@@ -177,6 +177,7 @@ def _local_rotations(rows: np.ndarray, orders: list[tuple[str, list[int]]], axis
             local_q[:, members] = quats
     # The w >= 0 representative, in place: one pass over the largest array of the load.
     np.negative(local_q, out=local_q, where=local_q[..., :1] < 0.0)
+    local_q.setflags(write=False)  # nobody else holds it: the Motion can take it without a copy
     return local_q
 
 
@@ -209,7 +210,8 @@ def read_bvh(
     path = Path(path)
     try:
         # Bytes then decode: a third of the time of a text-mode read, and splitlines takes any line end.
-        text = path.read_bytes().decode("utf-8", errors="replace")
+        # utf-8-sig drops the byte-order mark some Windows tools put first.
+        text = path.read_bytes().decode("utf-8-sig", errors="replace")
     except OSError as error:
         raise InputFileError(path, f"cannot read: {error.strerror or error}") from None
     parsed = parse_bvh_text(path, text)
