@@ -1,0 +1,392 @@
+"""The spacetime solver (Gleicher 1997): one constrained optimisation over the whole clip, by SQP.
+
+Each iteration linearises the constraints of ``SpacetimeProblem`` at the current unknowns x (the
+equalities f, and the clearance pairs of the working set W, held as equalities) and takes the step of
+the regularised KKT system
+
+    [ S   A^T      ] [dx]   [ -S x                ]
+    [ A   -delta I ] [nu] = [ -(f + delta lambda) ]
+
+the stabilised SQP step (Wright 1998): with the multiplier estimates lambda updated to nu it converges
+to the exactly constrained optimum, while the -delta I block keeps redundant constraints (three points
+on one rigid foot) and inconsistent ones solvable, in the least-squares sense. Eliminating nu leaves
+the banded positive definite system (S + A^T A / delta) dx = -(S x + A^T (lambda + f / delta)), which
+SuperLU factorises in a fraction of the time the indefinite KKT matrix takes. The step length comes
+from a backtracking line search on the augmented-Lagrangian merit g + lambda^T f + |f|^2 / (2 delta)
+(an L1 merit stalls once plant targets are even slightly inconsistent: it cannot trade a residual for
+displacement). W gains every pair below the surface and drops pairs whose multiplier holds the point
+down. The Hessian is S alone (constraint curvature left out, as in Gleicher's solver): Gauss-Newton
+steps.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, fields
+from typing import Mapping
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from physedit.editing.result import EditReport, EditResult
+from physedit.editing.samples import EditProblem, PointSet
+from physedit.editing.spacetime_problem import Evaluation, SpacetimeProblem
+from physedit.errors import ParameterError
+from physedit.motion.motion import Motion
+from physedit.motion.skeleton import Skeleton
+
+SOLVER_NAME = "spacetime"
+
+
+@dataclass(frozen=True)
+class SQPSettings:
+    """Stopping rules and numerical settings of the SQP loop.
+
+    Attributes:
+        max_iterations: Most SQP iterations.
+        tolerance_m: Constraint violation tolerance in [m] (orientation rows: [rad]).
+        step_tolerance: Stop once the largest change of a control point in an iteration is below this,
+            in [m] or [rad].
+        objective_tolerance: Or once the objective changed by less than this fraction in an iteration.
+        regularization: Diagonal -delta in the KKT system's constraint block; keeps redundant (e.g. three
+            points on one rigid foot) or slightly inconsistent constraints solvable, in least squares.
+    """
+
+    max_iterations: int = 30
+    tolerance_m: float = 1e-4
+    step_tolerance: float = 1e-5
+    objective_tolerance: float = 1e-4
+    regularization: float = 1e-6
+
+    def __post_init__(self) -> None:
+        if self.max_iterations < 1:
+            raise ParameterError(f"max_iterations must be at least 1, got {self.max_iterations}")
+        if not (self.tolerance_m > 0 and self.step_tolerance > 0 and self.regularization > 0):
+            raise ParameterError("tolerance_m, step_tolerance and regularization must be positive")
+
+
+@dataclass(frozen=True, eq=False)
+class SQPOutcome:
+    """How an SQP solve went.
+
+    Attributes:
+        x: Final unknowns.
+        state: Constraint values and motion at x.
+        converged: True when the violation ended within tolerance and the steps became small.
+        stalled: True when the violation stopped improving above tolerance (constraints that cannot
+            all be met); the iterate is then their least-squares compromise.
+        iterations: SQP iterations taken.
+        violation_history: Largest constraint violation before each iteration and at the end [m].
+        objective_history: g(x) before each iteration and at the end.
+        step_lengths: Line-search step length of each iteration.
+        factorizations: KKT factorisations in total.
+        active_clearance: Clearance pairs in the working set at the end.
+        time_s: Wall-clock time in [s].
+    """
+
+    x: np.ndarray
+    state: Evaluation
+    converged: bool
+    stalled: bool
+    iterations: int
+    violation_history: tuple[float, ...]
+    objective_history: tuple[float, ...]
+    step_lengths: tuple[float, ...]
+    factorizations: int
+    active_clearance: int
+    time_s: float
+
+
+def violation(state: Evaluation) -> float:
+    """Largest equality error or clearance shortfall of an iterate."""
+    worst_equality = float(np.abs(state.equality).max(initial=0.0))
+    worst_clearance = float(max(0.0, -state.clearance.min(initial=np.inf)))
+    return max(worst_equality, worst_clearance)
+
+
+def _step(hessian: sp.csc_matrix, rows: sp.csr_matrix, x: np.ndarray, f: np.ndarray, multipliers: np.ndarray,
+          delta: float) -> tuple[np.ndarray, np.ndarray]:
+    """Step dx and new multipliers nu of the regularised KKT system, by its normal equations.
+
+    Eliminating nu = multipliers + (f + A dx) / delta leaves the symmetric positive definite
+    (S + A^T A / delta) dx = -(S x + A^T (multipliers + f / delta)): measured 4x faster to factorise
+    than the indefinite KKT matrix (0.18 s against 0.78 s for 343 frames at 1-frame knots).
+    """
+    normal = (hessian + (rows.T @ rows) / delta).tocsc()
+    pull = multipliers + f / delta
+    factor = spla.splu(normal, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+    dx = factor.solve(-(hessian @ x + rows.T @ pull))
+    return dx, pull + (rows @ dx) / delta
+
+
+class _Merit:
+    """The augmented-Lagrangian merit at fixed multipliers and working set."""
+
+    def __init__(self, problem: SpacetimeProblem, frames, points, multipliers, delta):
+        self.problem, self.frames, self.points = problem, frames, points
+        self.multipliers, self.delta = multipliers, delta
+        self.outside = np.ones(problem.skip.shape, dtype=bool)
+        self.outside[frames, points] = False
+
+    def rows(self, state: Evaluation) -> np.ndarray:
+        return np.concatenate([state.equality, state.clearance[self.frames, self.points]])
+
+    def __call__(self, x: np.ndarray, state: Evaluation) -> float:
+        f = self.rows(state)
+        shortfall = np.minimum(state.clearance[self.outside], 0.0)
+        return (
+            self.problem.objective(x)
+            + float(self.multipliers @ f)
+            + (float(f @ f) + float(shortfall @ shortfall)) / (2 * self.delta)
+        )
+
+
+def sqp(problem: SpacetimeProblem, x0: np.ndarray, settings: SQPSettings = SQPSettings()) -> SQPOutcome:
+    """Minimise g(x) subject to the problem's equalities and clearance inequalities, from x0."""
+    start = time.perf_counter()
+    delta = settings.regularization
+    x = np.array(x0, dtype=float)
+    state = problem.evaluate(x)
+    working = np.zeros(problem.skip.shape, dtype=bool)
+    clearance_multipliers = np.zeros(problem.skip.shape)
+    equality_multipliers = np.zeros(problem.num_equalities)
+    violations, objectives, steps = [], [], []
+    converged = False
+    iteration = 0
+    last_step = np.inf
+    stalled = False
+    for iteration in range(settings.max_iterations + 1):
+        violations.append(violation(state))
+        objectives.append(problem.objective(x))
+        if violations[-1] <= settings.tolerance_m and (
+            last_step <= settings.step_tolerance or _settled(objectives, settings.objective_tolerance)
+        ):
+            converged = True
+            break
+        stalled = _stalled(violations, settings.tolerance_m)
+        if iteration == settings.max_iterations or stalled:
+            break
+        working |= state.clearance < 0.0
+        frames, points = np.nonzero(working)
+        rows = sp.vstack(
+            [problem.equality_jacobian(state), problem.clearance_jacobian(state, frames, points)], format="csr"
+        )
+        multipliers = np.concatenate([equality_multipliers, clearance_multipliers[frames, points]])
+        merit = _Merit(problem, frames, points, multipliers, delta)
+        f = merit.rows(state)
+        gradient = problem.hessian @ x
+        dx, nu = _step(problem.hessian, rows, x, f, multipliers, delta)
+        slope = float(gradient @ dx) + float((multipliers + f / delta) @ (rows @ dx))
+        x, state, alpha = _line_search(problem, merit, x, state, dx, slope)
+        steps.append(alpha)
+        if alpha == 0.0:
+            break
+        last_step = alpha * float(np.abs(dx).max(initial=0.0))
+        updated = multipliers + alpha * (nu - multipliers)
+        count = problem.num_equalities
+        equality_multipliers = updated[:count]
+        clearance_multipliers[frames, points] = updated[count:]
+        holding_down = updated[count:] > 0.0  # an inequality's multiplier -nu must be >= 0
+        working[frames[holding_down], points[holding_down]] = False
+        clearance_multipliers[frames[holding_down], points[holding_down]] = 0.0
+    return SQPOutcome(
+        x=x,
+        state=state,
+        converged=converged,
+        stalled=stalled,
+        iterations=iteration,
+        violation_history=tuple(violations),
+        objective_history=tuple(objectives),
+        step_lengths=tuple(steps),
+        factorizations=len(steps),
+        active_clearance=int(working.sum()),
+        time_s=time.perf_counter() - start,
+    )
+
+
+def _settled(objectives: list[float], tolerance: float) -> bool:
+    """Whether the objective changed by less than ``tolerance`` (relative) over the last step."""
+    return len(objectives) >= 2 and abs(objectives[-1] - objectives[-2]) <= tolerance * max(objectives[-1], 1e-12)
+
+
+#: Iterations without a 1 % gain on the best violation after which an infeasible solve gives up.
+_PATIENCE = 4
+
+
+def _stalled(violations: list[float], tolerance: float) -> bool:
+    """Whether the violation stays above tolerance and has not improved for ``_PATIENCE`` iterations.
+
+    Constraints that no motion meets (targets of two points on one rigid foot at a distance the bone
+    does not have, or out of reach) end there: the iterate is their least-squares compromise.
+    """
+    if len(violations) <= _PATIENCE or violations[-1] <= tolerance:
+        return False
+    return min(violations[-_PATIENCE:]) > 0.99 * min(violations[:-_PATIENCE])
+
+
+def _line_search(problem: SpacetimeProblem, merit: _Merit, x, state, dx, slope, max_halvings: int = 20):
+    """Backtracking (Armijo) on the merit function; returns the new x, its state and the step length."""
+    current = merit(x, state)
+    alpha = 1.0
+    for _ in range(max_halvings):
+        trial_x = x + alpha * dx
+        trial = problem.evaluate(trial_x)
+        if merit(trial_x, trial) <= current + 1e-4 * alpha * min(slope, 0.0):
+            return trial_x, trial, alpha
+        alpha *= 0.5
+    return x, state, 0.0
+
+
+@dataclass(frozen=True)
+class SpacetimeOptions:
+    """Options of the spacetime solver (``physedit.edit(..., solver="spacetime", **options)``).
+
+    Attributes:
+        tolerance_m: Largest constraint error (and clearance shortfall) accepted in [m].
+        knot_spacing_frames: Knot spacing of the displacement curves in [frames]. Constraints on three
+            points of each planted foot at every frame leave few free unknowns at 2 frames or more
+            (7 constraints per foot per frame against 12 leg DoFs per control point), which makes the
+            problem stiff and slow to converge; 1 frame leaves room and the bending term keeps the
+            change smooth.
+        smoothness_s: Bending time scale tau in [s]: displacement content faster than about
+            1 / (2 pi tau) Hz costs more than its size (0: none).
+        root_weight: Weight of the squared root displacement in [1/m^2].
+        joint_weights: Weight of the squared rotation displacement per joint name in [1/rad^2] (1 for
+            joints not named).
+        clearance: Points kept on or above the terrain at every frame: "feet" (the foot points),
+            "body" (every joint and End Site) or "none".
+        clearance_m: Height above the terrain the clearance points must keep in [m].
+        max_iterations: Most SQP iterations.
+        step_tolerance: Convergence needs the last step to change no control point by more than this,
+            in [m] or [rad].
+        regularization: The KKT system's -delta I block (constraint compliance); see ``SQPSettings``.
+    """
+
+    tolerance_m: float = 1e-4
+    knot_spacing_frames: float = 1.0
+    smoothness_s: float = 0.01
+    root_weight: float = 1.0
+    joint_weights: Mapping[str, float] | None = None
+    clearance: str = "feet"
+    clearance_m: float = 0.0
+    max_iterations: int = 30
+    step_tolerance: float = 1e-5
+    regularization: float = 1e-6
+
+    def __post_init__(self) -> None:
+        if self.clearance not in CLEARANCE_CHOICES:
+            raise ParameterError(f"clearance must be one of {', '.join(CLEARANCE_CHOICES)}, got {self.clearance!r}")
+        if not self.knot_spacing_frames >= 1:
+            raise ParameterError(f"knot_spacing_frames must be at least 1, got {self.knot_spacing_frames}")
+        if self.smoothness_s < 0 or self.clearance_m < 0:
+            raise ParameterError("smoothness_s and clearance_m must not be negative")
+
+    @classmethod
+    def from_kwargs(cls, **options: object) -> "SpacetimeOptions":
+        """Options from keyword arguments; an unknown name raises ParameterError listing the valid ones."""
+        valid = sorted(f.name for f in fields(cls))
+        unknown = sorted(set(options) - set(valid))
+        if unknown:
+            raise ParameterError(
+                f"unknown option(s) {', '.join(unknown)} for the spacetime solver; valid: {', '.join(valid)}"
+            )
+        return cls(**options)  # type: ignore[arg-type]
+
+    def settings(self) -> SQPSettings:
+        return SQPSettings(
+            max_iterations=self.max_iterations,
+            tolerance_m=self.tolerance_m,
+            step_tolerance=self.step_tolerance,
+            regularization=self.regularization,
+        )
+
+    def weights(self, skeleton: Skeleton) -> np.ndarray:
+        """Shape (J,), per-joint weights in [1/rad^2]."""
+        weights = np.ones(skeleton.num_joints)
+        for name, value in (self.joint_weights or {}).items():
+            weights[skeleton.index(name)] = float(value)
+        return weights
+
+
+CLEARANCE_CHOICES = ("feet", "body", "none")
+
+
+def body_points(skeleton: Skeleton) -> PointSet:
+    """Every joint and End Site of a skeleton as points (for whole-body clearance)."""
+    joints = np.concatenate([np.arange(skeleton.num_joints), skeleton.end_site_parents])
+    offsets = np.concatenate([np.zeros((skeleton.num_joints, 3)), skeleton.end_site_offsets])
+    names = [f"joint:{n}" for n in skeleton.joint_names]
+    names += [f"end:{skeleton.joint_names[j]}" for j in skeleton.end_site_parents]
+    return PointSet(tuple(names), joints, offsets)
+
+
+def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> EditResult:  # noqa: ANN001
+    """Edit ``motion`` so it meets ``problem``'s constraints on ``terrain`` (the spacetime solver).
+
+    Args:
+        motion: The original motion.
+        terrain: A terrain with ``vertical_distance`` and ``normal_at`` (physedit.terrain.Terrain).
+        problem: Constraint samples, foot points and an optional initial root offset (the starting
+            point of the iteration; the objective measures the change from ``motion`` itself).
+        **options: Fields of SpacetimeOptions.
+
+    Returns:
+        The edited motion and its report.
+    """
+    opts = SpacetimeOptions.from_kwargs(**options)
+    started = time.perf_counter()
+    points = {"feet": problem.foot_points, "body": body_points(motion.skeleton), "none": None}[opts.clearance]
+    spacetime = SpacetimeProblem(
+        motion,
+        problem.samples,
+        clearance_points=points,
+        surface=terrain if points is not None else None,
+        knot_spacing=opts.knot_spacing_frames,
+        joint_weights=opts.weights(motion.skeleton),
+        root_weight=opts.root_weight,
+        smoothness_s=opts.smoothness_s,
+        margin_m=opts.clearance_m,
+    )
+    x0 = np.zeros(spacetime.num_unknowns)
+    if problem.root_offset is not None:
+        x0 = spacetime.fit_root_offset(problem.root_offset)
+    outcome = sqp(spacetime, x0, opts.settings())
+    edited = outcome.state.motion
+    errors = problem.samples.errors(outcome.state.poses)
+    messages = []
+    if not outcome.converged:
+        why = "the violation stopped improving" if outcome.stalled else "the iteration limit was reached"
+        worst = int(np.argmax(errors)) if errors.size else None
+        where = f"; worst: {problem.samples.names[worst]} at frame {problem.samples.frames[worst]}" if worst is not None else ""
+        messages.append(
+            f"SQP stopped after {outcome.iterations} iterations ({why}) with a violation of "
+            f"{outcome.violation_history[-1] * 1e3:.3f} mm, tolerance {opts.tolerance_m * 1e3:.3f} mm{where}"
+        )
+    report = EditReport(
+        solver=SOLVER_NAME,
+        converged=outcome.converged,
+        tolerance_m=opts.tolerance_m,
+        constraint_points=problem.samples.names,
+        constraint_frames=problem.samples.frames,
+        constraint_errors_m=errors,
+        levels=1,
+        knot_spacings=(spacetime.spline.spacing,),
+        iterations=outcome.iterations,
+        time_s=time.perf_counter() - started,
+        history_m=outcome.violation_history,
+        details={
+            "unknowns": spacetime.num_unknowns,
+            "equality_rows": spacetime.num_equalities,
+            "edited_joints": [motion.skeleton.joint_names[j] for j in spacetime.edited_joints],
+            "clearance": opts.clearance,
+            "active_clearance_pairs": outcome.active_clearance,
+            "objective_history": list(outcome.objective_history),
+            "step_lengths": list(outcome.step_lengths),
+            "factorizations": outcome.factorizations,
+            "sqp_time_s": outcome.time_s,
+            "smoothness_s": opts.smoothness_s,
+        },
+        messages=tuple(messages),
+    )
+    return EditResult(edited, report)
