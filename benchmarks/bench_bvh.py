@@ -20,6 +20,7 @@ import statistics
 import tempfile
 import time
 import warnings
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 FK_PEER_FRAMES = 60
 
 
-def median_seconds(action, repeats: int) -> float:  # noqa: ANN001
+def median_seconds(action, repeats: int) -> float:
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
@@ -80,7 +81,9 @@ def clip_row(path: Path, repeats: int, peer_repeats: int, folder: Path) -> dict:
     out = folder / path.name
     row["write"] = median_seconds(lambda: physedit.write_bvh(motion, out), repeats)
     container = bvhio.readAsBvh(str(path))
-    row["bvhio_write"] = median_seconds(lambda: bvhio.writeBvh(str(folder / ("bvhio_" + path.name)), container), peer_repeats)
+    row["bvhio_write"] = median_seconds(
+        lambda: bvhio.writeBvh(str(folder / ("bvhio_" + path.name)), container), peer_repeats
+    )
     return row
 
 
@@ -89,27 +92,40 @@ def write_scaling(path: Path, repeats: int, folder: Path) -> list[tuple[int, flo
     motion = load_physedit(path)
     out = folder / "prefix.bvh"
     sizes = sorted({max(1, motion.num_frames * k // 8) for k in (1, 2, 4, 8)})
-    return [(n, median_seconds(lambda: physedit.write_bvh(motion[:n], out), repeats) / n) for n in sizes]
+    return [
+        (n, median_seconds(partial(physedit.write_bvh, motion[:n], out), repeats) / n)
+        for n in sizes
+    ]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("folder", nargs="?", type=Path, help="folder of .bvh clips (default ../shared/mocap)")
-    parser.add_argument("--repeats", type=int, default=7, help="repeats of each physedit timing (default 7)")
-    parser.add_argument("--peer-repeats", type=int, default=3, help="repeats of each peer timing (default 3)")
+    parser.add_argument(
+        "folder", nargs="?", type=Path, help="folder of .bvh clips (default ../shared/mocap)"
+    )
+    parser.add_argument(
+        "--repeats", type=int, default=7, help="repeats of each physedit timing (default 7)"
+    )
+    parser.add_argument(
+        "--peer-repeats", type=int, default=3, help="repeats of each peer timing (default 3)"
+    )
     args = parser.parse_args()
     folder = args.folder or ROOT.parent / "shared" / "mocap"
     if not folder.is_dir():
         print(f"{folder} not found; using the bundled clips in tests/data")
         folder = ROOT / "tests" / "data"
     clips = sorted(folder.glob("*.bvh"))
-    print(f"{len(clips)} clips in {folder}; medians of {args.repeats} (physedit) / {args.peer_repeats} (peers) runs\n")
+    print(
+        f"{len(clips)} clips in {folder}; medians of {args.repeats} (physedit) / {args.peer_repeats} (peers) runs\n"
+    )
     header = (
         f"{'clip':<48} {'frames':>6} | {'physedit':>9} {'bvhio':>9} {'ratio':>6} {'bvhio+tree':>10} {'ratio':>6}"
         f" {'bvh 0.3':>9} {'ratio':>6} | {'FK':>7} {'us/frame':>8} {'bvhio':>8} {'ratio':>6}"
         f" | {'write':>7} {'us/frame':>8} {'bvhio':>8} {'ratio':>6}"
     )
-    print("load [ms], ratio = peer / physedit; FK [ms] for all frames and per frame; write [ms] and per frame")
+    print(
+        "load [ms], ratio = peer / physedit; FK [ms] for all frames and per frame; write [ms] and per frame"
+    )
     print(header)
     rows = []
     with tempfile.TemporaryDirectory() as scratch:
@@ -129,14 +145,28 @@ def main() -> None:
             )
         longest = max(clips, key=lambda c: next(r["frames"] for r in rows if r["clip"] == c.name))
         scaling = write_scaling(longest, args.repeats, Path(scratch))
-    for key, name in (("bvhio", "bvhio.readAsBvh"), ("bvhio_tree", "bvhio.readAsHierarchy"), ("bvh03", "bvh 0.3")):
+    for key, name in (
+        ("bvhio", "bvhio.readAsBvh"),
+        ("bvhio_tree", "bvhio.readAsHierarchy"),
+        ("bvh03", "bvh 0.3"),
+    ):
         ratios = [r[key] / r["physedit"] for r in rows]
-        print(f"\nload ratio {name} / physedit: median {statistics.median(ratios):.1f}, min {min(ratios):.1f} over {len(rows)} clips", end="")
+        print(
+            f"\nload ratio {name} / physedit: median {statistics.median(ratios):.1f}, min {min(ratios):.1f} over {len(rows)} clips",
+            end="",
+        )
     slowest = max(rows, key=lambda r: r["physedit"])
-    print(f"\nslowest physedit load: {slowest['clip']} ({slowest['frames']} frames) {slowest['physedit'] * 1e3:.1f} ms")
+    print(
+        f"\nslowest physedit load: {slowest['clip']} ({slowest['frames']} frames) {slowest['physedit'] * 1e3:.1f} ms"
+    )
     longest_row = max(rows, key=lambda r: r["frames"])
-    print(f"FK of {longest_row['clip']}: {longest_row['fk'] * 1e3:.2f} ms for {longest_row['frames']} x 31 joints")
-    print(f"write per frame as {longest.name} grows: " + ", ".join(f"{n} frames {s * 1e6:.1f} us" for n, s in scaling))
+    print(
+        f"FK of {longest_row['clip']}: {longest_row['fk'] * 1e3:.2f} ms for {longest_row['frames']} x 31 joints"
+    )
+    print(
+        f"write per frame as {longest.name} grows: "
+        + ", ".join(f"{n} frames {s * 1e6:.1f} us" for n, s in scaling)
+    )
     if any(r["physedit"] >= min(r["bvhio"], r["bvh03"]) for r in rows):
         raise SystemExit("physedit was not the faster loader on every clip")
 

@@ -104,7 +104,14 @@ def bvh_text(
                 block(child, depth + 1)
         for parent, offset in sites:
             if parent == index:
-                lines.extend([f"{pad}\tEnd Site", pad + "\t{", f"{pad}\t\tOFFSET " + " ".join(number % v for v in offset), pad + "\t}"])
+                lines.extend(
+                    [
+                        f"{pad}\tEnd Site",
+                        pad + "\t{",
+                        f"{pad}\t\tOFFSET " + " ".join(number % v for v in offset),
+                        pad + "\t}",
+                    ]
+                )
         lines.append(pad + "}")
 
     block(0, 0)
@@ -113,7 +120,9 @@ def bvh_text(
     return "\n".join(lines) + "\n"
 
 
-def reference_poses(joints: list[SampleJoint], sites, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def reference_poses(
+    joints: list[SampleJoint], sites, rows: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """World positions (T, J, 3), rotation matrices (T, J, 3, 3) and End Sites (T, E, 3), file units and axes.
 
     BVH semantics written plainly: the channels of a joint are intrinsic rotations applied in channel
@@ -144,7 +153,9 @@ def reference_poses(joints: list[SampleJoint], sites, rows: np.ndarray) -> tuple
                 positions[frame, index] = positions[frame, joint.parent] + parent_r @ translation
                 matrices[frame, index] = parent_r @ local_r
         for site, (parent, offset) in enumerate(sites):
-            site_positions[frame, site] = positions[frame, parent] + matrices[frame, parent] @ np.array(offset)
+            site_positions[frame, site] = positions[frame, parent] + matrices[
+                frame, parent
+            ] @ np.array(offset)
     return positions, matrices, site_positions
 
 
@@ -153,7 +164,7 @@ def to_file_axes(world: np.ndarray, metres_per_unit: float) -> np.ndarray:
     return np.stack([world[..., 0], world[..., 2], -world[..., 1]], axis=-1) / metres_per_unit
 
 
-def write_sample(tmp_path, name: str, text: str, newline: str = "\n"):  # noqa: ANN001, ANN201
+def write_sample(tmp_path, name: str, text: str, newline: str = "\n"):
     """Write ``text`` (LF line ends) to tmp_path/name with the given line ends; returns the path."""
     path = tmp_path / name
     path.write_bytes(text.replace("\n", newline).encode())

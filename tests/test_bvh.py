@@ -30,13 +30,15 @@ POS_ROT = ("Xposition", "Yposition", "Zposition", "Zrotation", "Yrotation", "Xro
 ROT = ("Zrotation", "Yrotation", "Xrotation")
 
 
-def _read_quiet(path, **options):  # noqa: ANN001, ANN202
+def _read_quiet(path, **options):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PhyseditWarning)
         return read_bvh(path, **options)
 
 
-@pytest.mark.parametrize(("joints", "sites"), [(MIXED, MIXED_SITES), (PARTIAL, PARTIAL_SITES)], ids=["mixed", "partial"])
+@pytest.mark.parametrize(
+    ("joints", "sites"), [(MIXED, MIXED_SITES), (PARTIAL, PARTIAL_SITES)], ids=["mixed", "partial"]
+)
 def test_positions_match_reference_fk(tmp_path, joints, sites):
     # Every rotation order, 6-channel joints inside the tree, 1- and 2-axis joints, a joint with no
     # channels and one with a single position channel, against plain 3x3-matrix FK of the spec.
@@ -47,19 +49,33 @@ def test_positions_match_reference_fk(tmp_path, joints, sites):
     expected, matrices, expected_sites = reference_poses(joints, sites, rows)
     poses = world_poses(motion)
     np.testing.assert_allclose(to_file_axes(poses.positions, CM) * CM, expected * CM, atol=1e-9)
-    np.testing.assert_allclose(to_file_axes(poses.end_site_positions, CM) * CM, expected_sites * CM, atol=1e-9)
+    np.testing.assert_allclose(
+        to_file_axes(poses.end_site_positions, CM) * CM, expected_sites * CM, atol=1e-9
+    )
     # World orientations too: the file-axes matrix is the world one seen through the axis change.
     to_world = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
     world_matrices = to_world @ matrices @ to_world.T
-    np.testing.assert_allclose(rotations.to_matrix(poses.orientations_wxyz), world_matrices, atol=1e-12)
+    np.testing.assert_allclose(
+        rotations.to_matrix(poses.orientations_wxyz), world_matrices, atol=1e-12
+    )
 
 
 def test_closed_form_pose(tmp_path):
     # Right angles only, so every position is a number worked out by hand (file axes, cm).
     joints = [
-        SampleJoint("Hips", -1, (0.0, 0.0, 0.0), ("Xposition", "Yposition", "Zposition", "Yrotation", "Xrotation", "Zrotation")),
+        SampleJoint(
+            "Hips",
+            -1,
+            (0.0, 0.0, 0.0),
+            ("Xposition", "Yposition", "Zposition", "Yrotation", "Xrotation", "Zrotation"),
+        ),
         SampleJoint("Spine", 0, (0.0, 50.0, 0.0), ("Zrotation", "Xrotation", "Yrotation")),
-        SampleJoint("Arm", 1, (0.0, 0.0, 0.0), ("Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation")),
+        SampleJoint(
+            "Arm",
+            1,
+            (0.0, 0.0, 0.0),
+            ("Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"),
+        ),
         SampleJoint("Leg", 0, (0.0, -90.0, 0.0), ("Xrotation",)),
     ]
     sites = [(2, (30.0, 0.0, 0.0)), (3, (0.0, -60.0, 0.0))]
@@ -76,10 +92,14 @@ def test_closed_form_pose(tmp_path):
     # Arm at (110,140,-30). Its End Site (30,0,0): Rz(90) -> (0,30,0); Ry(90) -> (0,30,0): (110,170,-30).
     # Leg offset (0,-90,0) -> Ry(90) -> (0,-90,0): (100,0,-50). Its End Site (0,-60,0): Rx(90) -> (0,0,-60),
     # Ry(90) maps (0,0,-60) to (-60,0,0): (40,0,-50).
-    np.testing.assert_allclose(got, [[100, 90, -50], [100, 140, -50], [110, 140, -30], [100, 0, -50]], atol=1e-9)
+    np.testing.assert_allclose(
+        got, [[100, 90, -50], [100, 140, -50], [110, 140, -30], [100, 0, -50]], atol=1e-9
+    )
     np.testing.assert_allclose(got_sites, [[110, 170, -30], [40, 0, -50]], atol=1e-9)
     # World Z is up: the Spine is 0.5 m above the Hips; BVH (x, y, z) -> world (x, -z, y).
-    np.testing.assert_allclose(poses.positions[0, 1] - poses.positions[0, 0], [0.0, 0.0, 0.5], atol=1e-12)
+    np.testing.assert_allclose(
+        poses.positions[0, 1] - poses.positions[0, 0], [0.0, 0.0, 0.5], atol=1e-12
+    )
     np.testing.assert_allclose(motion.root_translation[0], [1.0, 0.5, 0.9], atol=1e-12)
 
 
@@ -93,17 +113,35 @@ def test_position_channels_replace_the_offset(tmp_path):
     neck = motion.skeleton.index("Neck")
     local = to_file_axes(motion.local_translations()[:, neck], CM)
     np.testing.assert_allclose(local, [[1.0, 2.0, 3.0]] * 2, atol=1e-12)
-    np.testing.assert_allclose(to_file_axes(motion.skeleton.offsets[neck], CM), [0.0, 14.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(
+        to_file_axes(motion.skeleton.offsets[neck], CM), [0.0, 14.0, 0.0], atol=1e-12
+    )
     # A joint without position channels keeps its OFFSET in every frame.
     spine = motion.skeleton.index("Spine")
-    np.testing.assert_allclose(to_file_axes(motion.local_translations()[:, spine], CM), [[0.0, 10.0, 0.0]] * 2, atol=1e-12)
+    np.testing.assert_allclose(
+        to_file_axes(motion.local_translations()[:, spine], CM), [[0.0, 10.0, 0.0]] * 2, atol=1e-12
+    )
 
 
 def test_channel_layout_is_kept(tmp_path):
-    motion = read_bvh(write_sample(tmp_path, "mixed.bvh", bvh_text(MIXED, MIXED_SITES, random_rows(MIXED, 3, seed=4))))
+    motion = read_bvh(
+        write_sample(
+            tmp_path, "mixed.bvh", bvh_text(MIXED, MIXED_SITES, random_rows(MIXED, 3, seed=4))
+        )
+    )
     assert motion.skeleton.channels == tuple(j.channels for j in MIXED)
     assert [motion.skeleton.rotation_order(i) for i in range(len(MIXED))] == [
-        "ZXY", "XYZ", "YZX", "YXZ", "ZYX", "XZY", "ZYX", "YXZ", "XYZ", "ZXY", "YZX"
+        "ZXY",
+        "XYZ",
+        "YZX",
+        "YXZ",
+        "ZYX",
+        "XZY",
+        "ZYX",
+        "YXZ",
+        "XYZ",
+        "ZXY",
+        "YZX",
     ]
     assert motion.skeleton.joint_names == tuple(j.name for j in MIXED)
     assert list(motion.skeleton.parents) == [j.parent for j in MIXED]
@@ -121,7 +159,9 @@ def _quirk_text(quirk: str) -> tuple[str, str]:
         return plain, "\n".join(line + "  \t" for line in plain.split("\n"))
     if quirk == "crlf_lf_mix":
         lines = plain.split("\n")
-        return plain, "".join(line + ("\r\n" if i % 3 else "\n") for i, line in enumerate(lines[:-1]))
+        return plain, "".join(
+            line + ("\r\n" if i % 3 else "\n") for i, line in enumerate(lines[:-1])
+        )
     if quirk == "crlf":
         return plain, plain.replace("\n", "\r\n")
     if quirk == "short_numbers":
@@ -131,7 +171,9 @@ def _quirk_text(quirk: str) -> tuple[str, str]:
         text = plain.replace("Frame Time: 0.0083333", "Frame Time: .0083333")
         first_row = text.split("\n")[-4]
         short = " ".join(["12", "-0.0000", ".5", "1e-3"] + first_row.split()[4:])
-        return plain, text.replace(first_row, short).replace("OFFSET 0.0000 10.0000 0.0000", "OFFSET 0 +10 -0")
+        return plain, text.replace(first_row, short).replace(
+            "OFFSET 0.0000 10.0000 0.0000", "OFFSET 0 +10 -0"
+        )
     if quirk == "brace_on_name_line":
         return plain, plain.replace("\n\t{", " {").replace("ROOT Hips\n{", "ROOT Hips {")
     if quirk == "utf8_byte_order_mark":
@@ -167,7 +209,10 @@ def test_text_quirks_read_like_plain_text(tmp_path, quirk):
 
 
 def test_joint_names_may_hold_spaces(tmp_path):
-    joints = [SampleJoint("Hips", -1, (0.0, 0.0, 0.0), POS_ROT), SampleJoint("Left Up Leg", 0, (0.0, -150.0, 0.0), ROT)]
+    joints = [
+        SampleJoint("Hips", -1, (0.0, 0.0, 0.0), POS_ROT),
+        SampleJoint("Left Up Leg", 0, (0.0, -150.0, 0.0), ROT),
+    ]
     path = write_sample(tmp_path, "spaces.bvh", bvh_text(joints, [], np.zeros((2, 9))))
     assert _read_quiet(path).skeleton.joint_names == ("Hips", "Left Up Leg")
 
@@ -185,7 +230,9 @@ def _scaled_chain(scale: float) -> list[SampleJoint]:
 def test_unit_is_detected_from_skeleton_height(tmp_path, unit):
     scale = UNITS[unit]
     rows = np.array([[0.5 / scale, 0.9 / scale, 0.0] + [0.0] * 9] * 2)
-    motion = read_bvh(write_sample(tmp_path, f"{unit}.bvh", bvh_text(_scaled_chain(scale), [], rows)))
+    motion = read_bvh(
+        write_sample(tmp_path, f"{unit}.bvh", bvh_text(_scaled_chain(scale), [], rows))
+    )
     assert motion.skeleton.layout.unit == unit
     assert motion.skeleton.layout.metres_per_unit == scale
     np.testing.assert_allclose(motion.root_translation[0], [0.5, 0.0, 0.9], atol=1e-12)
@@ -207,7 +254,9 @@ def test_unrecognisable_height_warns_and_guesses(tmp_path):
     # 0.5 units tall: no unit makes that a standing human; the nearest guess is metres.
     rows = np.zeros((2, 12))
     path = write_sample(tmp_path, "tiny.bvh", bvh_text(_scaled_chain(3.4), [], rows))
-    with pytest.warns(PhyseditWarning, match="not a standing human in any known unit; assuming 'm'"):
+    with pytest.warns(
+        PhyseditWarning, match="not a standing human in any known unit; assuming 'm'"
+    ):
         assert read_bvh(path).skeleton.layout.unit == "m"
 
 
@@ -216,15 +265,22 @@ def test_z_up_override(tmp_path):
     # exactly where the Y-up file does.
     rows = random_rows(MIXED, 4, seed=6)
     y_up = read_bvh(write_sample(tmp_path, "y_up.bvh", bvh_text(MIXED, MIXED_SITES, rows)))
-    turn = {"X": ("X", 1.0), "Y": ("Z", 1.0), "Z": ("Y", -1.0)}  # file y -> world z, file z -> world -y
+    turn = {
+        "X": ("X", 1.0),
+        "Y": ("Z", 1.0),
+        "Z": ("Y", -1.0),
+    }  # file y -> world z, file z -> world -y
 
-    def turned_channels(channels):  # noqa: ANN001, ANN202
+    def turned_channels(channels):
         return tuple(turn[c[0]][0] + c[1:] for c in channels)
 
-    def turned_vector(v):  # noqa: ANN001, ANN202
+    def turned_vector(v):
         return (v[0], -v[2], v[1])
 
-    z_joints = [SampleJoint(j.name, j.parent, turned_vector(j.offset), turned_channels(j.channels)) for j in MIXED]
+    z_joints = [
+        SampleJoint(j.name, j.parent, turned_vector(j.offset), turned_channels(j.channels))
+        for j in MIXED
+    ]
     z_sites = [(p, turned_vector(o)) for p, o in MIXED_SITES]
     z_rows = rows.copy()
     column = 0
@@ -274,7 +330,9 @@ def test_capture_starting_smoothly_keeps_frame_0(tmp_path):
     rows[0] = 2 * rows[1] - rows[2]  # frame 0 continues the capture
     with warnings.catch_warnings():
         warnings.simplefilter("error", PhyseditWarning)
-        motion = read_bvh(write_sample(tmp_path, "smooth.bvh", bvh_text(_scaled_chain(0.01), [], rows)))
+        motion = read_bvh(
+            write_sample(tmp_path, "smooth.bvh", bvh_text(_scaled_chain(0.01), [], rows))
+        )
     assert motion.num_frames == 40
 
 
@@ -285,13 +343,21 @@ def test_rest_pose_held_still_is_not_a_glitch(tmp_path):
     rows[1:] = 0.0
     with warnings.catch_warnings():
         warnings.simplefilter("error", PhyseditWarning)
-        motion = read_bvh(write_sample(tmp_path, "still.bvh", bvh_text(_scaled_chain(0.01), [], rows)))
+        motion = read_bvh(
+            write_sample(tmp_path, "still.bvh", bvh_text(_scaled_chain(0.01), [], rows))
+        )
     assert motion.num_frames == 5
 
 
 def test_leading_zero_frames_are_skipped_with_a_warning(tmp_path):
-    path = write_sample(tmp_path, "glitch.bvh", bvh_text(_scaled_chain(0.01), [], _tpose_clip(0.0, first_rows_zero=2)))
-    with pytest.warns(PhyseditWarning, match=r"frame\(s\) 0, 1, 2: synthetic T-pose.*; all-zero glitch frame"):
+    path = write_sample(
+        tmp_path,
+        "glitch.bvh",
+        bvh_text(_scaled_chain(0.01), [], _tpose_clip(0.0, first_rows_zero=2)),
+    )
+    with pytest.warns(
+        PhyseditWarning, match=r"frame\(s\) 0, 1, 2: synthetic T-pose.*; all-zero glitch frame"
+    ):
         motion = read_bvh(path)
     assert [d.file_frame for d in motion.dropped_frames] == [0, 1, 2]
     kept = _read_quiet(path, keep_tpose=True)
@@ -321,10 +387,15 @@ def test_cmu_clips_are_human_sized_z_up_without_tpose(clip, file_frames):
     assert motion.num_frames == file_frames - len(motion.dropped_frames)
     positions = world_poses(motion).positions
     hips = positions[:, skeleton.index("Hips")]
-    assert 0.8 <= hips[:, 2].min() and hips[:, 2].max() <= 1.1
-    head, toes = skeleton.index("Head"), [skeleton.index("LeftToeBase"), skeleton.index("RightToeBase")]
+    assert hips[:, 2].min() >= 0.8 and hips[:, 2].max() <= 1.1
+    head, toes = (
+        skeleton.index("Head"),
+        [skeleton.index("LeftToeBase"), skeleton.index("RightToeBase")],
+    )
     assert np.all(positions[:, head, 2] > hips[:, 2] + 0.3)  # Z is up in every frame
-    assert np.all(positions[:, toes, 2].min(axis=1) < 0.2)  # the lower foot near the ground, even in flight
+    assert np.all(
+        positions[:, toes, 2].min(axis=1) < 0.2
+    )  # the lower foot near the ground, even in flight
     assert np.all(positions[:, toes, 2] < hips[:, None, 2] - 0.5)
     travel = hips[-1] - hips[0]
     assert np.hypot(travel[0], travel[1]) > 2.0 and abs(travel[2]) < 0.15  # walks in the x-y plane
@@ -337,7 +408,9 @@ def test_07_12_glitch_frame_is_skipped_and_capture_starts_at_file_frame_2():
     row = (DATA / "07_12-brisk_walk.bvh").read_text().splitlines()
     first = row[[i for i, line in enumerate(row) if line.startswith("Frame Time")][0] + 3].split()
     file_root = np.array(first[:3], dtype=float) * UNITS["cmu"]
-    np.testing.assert_allclose(motion.root_translation[0], [file_root[0], -file_root[2], file_root[1]], atol=1e-12)
+    np.testing.assert_allclose(
+        motion.root_translation[0], [file_root[0], -file_root[2], file_root[1]], atol=1e-12
+    )
 
 
 @pytest.mark.parametrize("clip", CMU_CLIPS)
@@ -355,7 +428,9 @@ def test_joint_positions_match_bvhio(clip):
         root.loadPose(file_frame)
         theirs = np.array([list(joint.PositionWorld) for joint, _, _ in layout], dtype=float)
         frame = file_frame - sum(d.file_frame <= file_frame for d in motion.dropped_frames)
-        np.testing.assert_allclose(to_file_axes(ours[frame, order], scale) * scale, theirs * scale, atol=1e-6)
+        np.testing.assert_allclose(
+            to_file_axes(ours[frame, order], scale) * scale, theirs * scale, atol=1e-6
+        )
 
 
 def test_synthetic_mixed_orders_match_bvhio(tmp_path):
@@ -370,4 +445,6 @@ def test_synthetic_mixed_orders_match_bvhio(tmp_path):
     for frame in range(5):
         root.loadPose(frame)
         theirs = np.array([list(joint.PositionWorld) for joint, _, _ in layout], dtype=float)
-        np.testing.assert_allclose(to_file_axes(ours[frame, order], CM) * CM, theirs * CM, atol=1e-6)
+        np.testing.assert_allclose(
+            to_file_axes(ours[frame, order], CM) * CM, theirs * CM, atol=1e-6
+        )

@@ -63,43 +63,133 @@ ROW_2 = VALID.splitlines()[28]
 
 # (case, text, line, message pattern)
 CASES = [
-    ("too_few_values", _edit(29, ROW_2.rsplit(" ", 1)[0]), 29, "expected 12 values on this MOTION line, found 11"),
-    ("too_many_values", _edit(29, ROW_2 + " 7.0"), 29, "expected 12 values on this MOTION line, found 13"),
+    (
+        "too_few_values",
+        _edit(29, ROW_2.rsplit(" ", 1)[0]),
+        29,
+        "expected 12 values on this MOTION line, found 11",
+    ),
+    (
+        "too_many_values",
+        _edit(29, ROW_2 + " 7.0"),
+        29,
+        "expected 12 values on this MOTION line, found 13",
+    ),
     ("blank_line_in_motion", _edit(29, ""), 29, "expected 12 values on this MOTION line, found 0"),
-    ("non_numeric_value", _edit(30, VALID.splitlines()[29].replace("4.2", "abc")), 30, "expected a number on this MOTION line, found 'abc'"),
-    ("comma_decimal", _edit(28, VALID.splitlines()[27].replace("10.0", "10,0")), 28, "found '10,0'"),
-    ("not_finite_value", _edit(28, VALID.splitlines()[27].replace("20.0", "nan")), 28, "value 'nan' is not finite"),
-    ("unknown_channel", _edit(9, "\t\tCHANNELS 3 Zrotation Yrot Xrotation"), 9, "unknown channel 'Yrot'; expected one of Xposition"),
-    ("channel_count_mismatch", _edit(9, "\t\tCHANNELS 3 Zrotation Yrotation"), 9, "CHANNELS 3 lists 2 channel names"),
-    ("channel_count_not_a_number", _edit(9, "\t\tCHANNELS Zrotation Yrotation Xrotation"), 9, "expected a channel count after CHANNELS, found 'Zrotation'"),
-    ("channel_twice", _edit(9, "\t\tCHANNELS 3 Zrotation Zrotation Xrotation"), 9, "a channel is listed twice"),
+    (
+        "non_numeric_value",
+        _edit(30, VALID.splitlines()[29].replace("4.2", "abc")),
+        30,
+        "expected a number on this MOTION line, found 'abc'",
+    ),
+    (
+        "comma_decimal",
+        _edit(28, VALID.splitlines()[27].replace("10.0", "10,0")),
+        28,
+        "found '10,0'",
+    ),
+    (
+        "not_finite_value",
+        _edit(28, VALID.splitlines()[27].replace("20.0", "nan")),
+        28,
+        "value 'nan' is not finite",
+    ),
+    (
+        "unknown_channel",
+        _edit(9, "\t\tCHANNELS 3 Zrotation Yrot Xrotation"),
+        9,
+        "unknown channel 'Yrot'; expected one of Xposition",
+    ),
+    (
+        "channel_count_mismatch",
+        _edit(9, "\t\tCHANNELS 3 Zrotation Yrotation"),
+        9,
+        "CHANNELS 3 lists 2 channel names",
+    ),
+    (
+        "channel_count_not_a_number",
+        _edit(9, "\t\tCHANNELS Zrotation Yrotation Xrotation"),
+        9,
+        "expected a channel count after CHANNELS, found 'Zrotation'",
+    ),
+    (
+        "channel_twice",
+        _edit(9, "\t\tCHANNELS 3 Zrotation Zrotation Xrotation"),
+        9,
+        "a channel is listed twice",
+    ),
     ("joint_without_name", _edit(15, "\tJOINT"), 15, "JOINT has no name"),
     ("joint_without_name_before_brace", _edit(15, "\tJOINT {"), 15, "JOINT has no name"),
     ("root_without_name", _edit(2, "ROOT"), 2, "ROOT has no name"),
     ("duplicate_joint_name", _edit(15, "\tJOINT Spine"), 15, "joint name 'Spine' is used twice"),
-    ("non_numeric_offset", _edit(17, "\t\tOFFSET ten -60 0"), 17, "expected 3 numbers after OFFSET, found 'ten'"),
-    ("short_offset", _edit(17, "\t\tOFFSET 10 -60"), 18, "expected 3 numbers after OFFSET, found 'CHANNELS'"),
-    ("missing_frames", _edit(26, None), 26, "expected 'Frames: ...', found 'Frame Time: 0.0083333'"),
-    ("frames_not_a_number", _edit(26, "Frames: many"), 26, "expected a whole number after 'Frames:', found 'many'"),
+    (
+        "non_numeric_offset",
+        _edit(17, "\t\tOFFSET ten -60 0"),
+        17,
+        "expected 3 numbers after OFFSET, found 'ten'",
+    ),
+    (
+        "short_offset",
+        _edit(17, "\t\tOFFSET 10 -60"),
+        18,
+        "expected 3 numbers after OFFSET, found 'CHANNELS'",
+    ),
+    (
+        "missing_frames",
+        _edit(26, None),
+        26,
+        "expected 'Frames: ...', found 'Frame Time: 0.0083333'",
+    ),
+    (
+        "frames_not_a_number",
+        _edit(26, "Frames: many"),
+        26,
+        "expected a whole number after 'Frames:', found 'many'",
+    ),
     ("zero_frames", _edit(26, "Frames: 0"), 26, "'Frames: 0': the file has no motion"),
     ("missing_frame_time", _edit(27, None), 27, "expected 'Frame Time: ...'"),
-    ("frame_time_not_positive", _edit(27, "Frame Time: -0.01"), 27, "Frame Time must be a positive number"),
-    ("truncated_mid_row", _cut(29, keep_chars=20), 29, r"file ends after 2 of the 3 frames in 'Frames:' \(truncated\?\); its last line holds 5 of 12"),
+    (
+        "frame_time_not_positive",
+        _edit(27, "Frame Time: -0.01"),
+        27,
+        "Frame Time must be a positive number",
+    ),
+    (
+        "truncated_mid_row",
+        _cut(29, keep_chars=20),
+        29,
+        r"file ends after 2 of the 3 frames in 'Frames:' \(truncated\?\); its last line holds 5 of 12",
+    ),
     ("truncated_after_a_row", _cut(28), 28, r"file ends after 1 of the 3 frames"),
     ("truncated_after_frames", _cut(26), 26, "file ends before 'Frame Time:'"),
-    ("truncated_in_hierarchy", _cut(12), 12, "no MOTION section: the file is truncated or not a BVH file"),
+    (
+        "truncated_in_hierarchy",
+        _cut(12),
+        12,
+        "no MOTION section: the file is truncated or not a BVH file",
+    ),
     ("joint_not_closed", _edit(23, None), 24, "Hips is not closed with '}' before MOTION"),
     ("unmatched_brace", _edit(24, "}\n}"), 25, "unmatched '}'"),
-    ("no_hierarchy_keyword", _edit(1, "HIERARCHX"), 1, "expected HIERARCHY at the start of the file"),
+    (
+        "no_hierarchy_keyword",
+        _edit(1, "HIERARCHX"),
+        1,
+        "expected HIERARCHY at the start of the file",
+    ),
     ("unexpected_keyword", _edit(8, "\t\tOFSET 0 50 0"), 8, "unexpected 'OFSET' in the hierarchy"),
     ("end_site_without_brace", _edit(11, "\t\tOFFSET 0 40 0"), 10, "expected 'End Site {'"),
     ("second_root", _edit(24, "}\nROOT Other\n{\n}"), 25, "a second ROOT"),
-    ("joint_outside_root", _edit(24, "}\nJOINT Other\n{\n}"), 25, "JOINT outside the ROOT's braces"),
+    (
+        "joint_outside_root",
+        _edit(24, "}\nJOINT Other\n{\n}"),
+        25,
+        "JOINT outside the ROOT's braces",
+    ),
 ]
 
 
 @pytest.fixture(params=CASES, ids=[case[0] for case in CASES])
-def malformed(request, tmp_path):  # noqa: ANN001, ANN201
+def malformed(request, tmp_path):
     name, text, line, pattern = request.param
     path = tmp_path / f"{name}.bvh"
     path.write_text(text)
@@ -141,4 +231,7 @@ def test_missing_file(tmp_path, capsys):
         read_bvh(path)
     assert caught.value.line is None and caught.value.path == str(path)
     assert main(["info", str(path)]) == 2
-    assert capsys.readouterr().err == f"physedit: error: {path}: cannot read: No such file or directory\n"
+    assert (
+        capsys.readouterr().err
+        == f"physedit: error: {path}: cannot read: No such file or directory\n"
+    )

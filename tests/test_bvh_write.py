@@ -8,7 +8,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from bvh_samples import MIXED, MIXED_SITES, PARTIAL, PARTIAL_SITES, bvh_text, random_rows, write_sample
+from bvh_samples import (
+    MIXED,
+    MIXED_SITES,
+    PARTIAL,
+    PARTIAL_SITES,
+    bvh_text,
+    random_rows,
+    write_sample,
+)
 
 from physedit import ParameterError, PhyseditWarning, read_bvh, world_poses, write_bvh
 from physedit.motion import rotations
@@ -17,13 +25,13 @@ from physedit.motion.bvh_text import parse_bvh_text
 DATA = Path(__file__).parent / "data"
 
 
-def _read_quiet(path, **options):  # noqa: ANN001, ANN202
+def _read_quiet(path, **options):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PhyseditWarning)
         return read_bvh(path, **options)
 
 
-def _assert_same_motion(a, b) -> None:  # noqa: ANN001
+def _assert_same_motion(a, b) -> None:
     """Joint and End Site positions to 1e-6 m, local rotations to 1e-6 rad, same frame rate."""
     assert a.num_frames == b.num_frames
     assert a.fps == pytest.approx(b.fps, rel=1e-12)
@@ -33,11 +41,15 @@ def _assert_same_motion(a, b) -> None:  # noqa: ANN001
     assert rotations.angle_between(a.rotations_wxyz, b.rotations_wxyz).max() < 1e-6
 
 
-@pytest.mark.parametrize(("joints", "sites"), [(MIXED, MIXED_SITES), (PARTIAL, PARTIAL_SITES)], ids=["mixed", "partial"])
+@pytest.mark.parametrize(
+    ("joints", "sites"), [(MIXED, MIXED_SITES), (PARTIAL, PARTIAL_SITES)], ids=["mixed", "partial"]
+)
 def test_round_trip_keeps_motion_and_layout(tmp_path, joints, sites):
     # Mixed rotation orders, 6-channel joints inside the tree, 1-, 2- and 0-channel joints.
     rows = random_rows(joints, 30, seed=11)
-    source = write_sample(tmp_path, "source.bvh", bvh_text(joints, sites, rows, frame_time=".0333333"))
+    source = write_sample(
+        tmp_path, "source.bvh", bvh_text(joints, sites, rows, frame_time=".0333333")
+    )
     motion = read_bvh(source)
     out = tmp_path / "out.bvh"
     write_bvh(motion, out)
@@ -46,15 +58,25 @@ def test_round_trip_keeps_motion_and_layout(tmp_path, joints, sites):
 
     original = parse_bvh_text(source, source.read_text())
     written = parse_bvh_text(out, out.read_text())
-    assert [(j.name, j.parent, j.channels) for j in written.joints] == [(j.name, j.parent, j.channels) for j in original.joints]
-    np.testing.assert_allclose([j.offset for j in written.joints], [j.offset for j in original.joints], atol=1e-9)
+    assert [(j.name, j.parent, j.channels) for j in written.joints] == [
+        (j.name, j.parent, j.channels) for j in original.joints
+    ]
+    np.testing.assert_allclose(
+        [j.offset for j in written.joints], [j.offset for j in original.joints], atol=1e-9
+    )
     assert [p for p, _ in written.end_sites] == [p for p, _ in original.end_sites]
-    np.testing.assert_allclose([o for _, o in written.end_sites], [o for _, o in original.end_sites], atol=1e-9)
+    np.testing.assert_allclose(
+        [o for _, o in written.end_sites], [o for _, o in original.end_sites], atol=1e-9
+    )
     assert written.frame_time == original.frame_time == 0.0333333
     # Position channels come back as numbers in the file's unit (angles may come back as another
     # Euler triple of the same rotation, checked above).
-    position_columns = [i for i, c in enumerate(c for j in original.joints for c in j.channels) if "position" in c]
-    np.testing.assert_allclose(written.rows[:, position_columns], original.rows[:, position_columns], atol=1e-6)
+    position_columns = [
+        i for i, c in enumerate(c for j in original.joints for c in j.channels) if "position" in c
+    ]
+    np.testing.assert_allclose(
+        written.rows[:, position_columns], original.rows[:, position_columns], atol=1e-6
+    )
     assert again.skeleton.layout == motion.skeleton.layout
 
 
@@ -86,7 +108,11 @@ def test_tpose_kept_round_trip_reproduces_the_file_numbers(tmp_path):
 
 @pytest.mark.parametrize(("unit", "up_axis"), [("m", "y"), ("inch", "z"), ("mm", "z")])
 def test_unit_and_axis_options(tmp_path, unit, up_axis):
-    motion = read_bvh(write_sample(tmp_path, "cm.bvh", bvh_text(MIXED, MIXED_SITES, random_rows(MIXED, 5, seed=12))))
+    motion = read_bvh(
+        write_sample(
+            tmp_path, "cm.bvh", bvh_text(MIXED, MIXED_SITES, random_rows(MIXED, 5, seed=12))
+        )
+    )
     out = tmp_path / "converted.bvh"
     write_bvh(motion, out, unit=unit, up_axis=up_axis)
     again = read_bvh(out, up_axis=up_axis)
@@ -95,7 +121,13 @@ def test_unit_and_axis_options(tmp_path, unit, up_axis):
 
 
 def test_rotation_order_option(tmp_path):
-    motion = read_bvh(write_sample(tmp_path, "partial.bvh", bvh_text(PARTIAL, PARTIAL_SITES, random_rows(PARTIAL, 5, seed=13))))
+    motion = read_bvh(
+        write_sample(
+            tmp_path,
+            "partial.bvh",
+            bvh_text(PARTIAL, PARTIAL_SITES, random_rows(PARTIAL, 5, seed=13)),
+        )
+    )
     write_bvh(motion, tmp_path / "xyz.bvh", rotation_order="xyz")
     again = read_bvh(tmp_path / "xyz.bvh")
     assert all(c[-3:] == ("Xrotation", "Yrotation", "Zrotation") for c in again.skeleton.channels)
@@ -113,13 +145,23 @@ def test_chunked_writing_gives_the_same_file(tmp_path):
 
 
 def test_write_refuses_what_the_layout_cannot_store(tmp_path):
-    motion = read_bvh(write_sample(tmp_path, "partial.bvh", bvh_text(PARTIAL, PARTIAL_SITES, random_rows(PARTIAL, 4, seed=14))))
+    motion = read_bvh(
+        write_sample(
+            tmp_path,
+            "partial.bvh",
+            bvh_text(PARTIAL, PARTIAL_SITES, random_rows(PARTIAL, 4, seed=14)),
+        )
+    )
     spine = motion.skeleton.index("Spine")  # a Zrotation-only joint
     turned = motion.rotations_wxyz.copy()
-    turned[:, spine] = rotations.from_euler(np.array([0.0, 0.0, 0.3]), "XYZ")  # about world Z, file Y
+    turned[:, spine] = rotations.from_euler(
+        np.array([0.0, 0.0, 0.3]), "XYZ"
+    )  # about world Z, file Y
     with pytest.raises(ParameterError, match="joint Spine rotates .* about axes its channels"):
         write_bvh(motion.with_arrays(rotations_wxyz=turned), tmp_path / "lossy.bvh")
-    write_bvh(motion.with_arrays(rotations_wxyz=turned), tmp_path / "lossless.bvh", rotation_order="ZYX")
+    write_bvh(
+        motion.with_arrays(rotations_wxyz=turned), tmp_path / "lossless.bvh", rotation_order="ZYX"
+    )
     shin = motion.skeleton.index("Shin")  # only a Yposition channel
     moved = motion.local_translations()
     moved[:, shin, 0] += 0.01
@@ -129,7 +171,9 @@ def test_write_refuses_what_the_layout_cannot_store(tmp_path):
 
 
 def test_write_never_overwrites_the_source(tmp_path):
-    path = write_sample(tmp_path, "source.bvh", bvh_text(MIXED, MIXED_SITES, random_rows(MIXED, 3, seed=15)))
+    path = write_sample(
+        tmp_path, "source.bvh", bvh_text(MIXED, MIXED_SITES, random_rows(MIXED, 3, seed=15))
+    )
     before = path.read_bytes()
     with pytest.raises(ParameterError, match="is the file this motion was read from"):
         write_bvh(read_bvh(path), path)
@@ -137,7 +181,11 @@ def test_write_never_overwrites_the_source(tmp_path):
 
 
 def test_write_is_atomic(tmp_path, monkeypatch):
-    motion = read_bvh(write_sample(tmp_path, "source.bvh", bvh_text(MIXED, MIXED_SITES, random_rows(MIXED, 3, seed=16))))
+    motion = read_bvh(
+        write_sample(
+            tmp_path, "source.bvh", bvh_text(MIXED, MIXED_SITES, random_rows(MIXED, 3, seed=16))
+        )
+    )
     out = tmp_path / "out.bvh"
     out.write_text("old contents")
     write_bvh(motion, out)
@@ -148,11 +196,14 @@ def test_write_is_atomic(tmp_path, monkeypatch):
     os.umask(umask)
     assert out.stat().st_mode & 0o777 == 0o666 & ~umask
 
-    def fail(*args):  # noqa: ANN002, ANN202
+    def fail(*args):
         raise OSError("disk full")
 
     monkeypatch.setattr(os, "replace", fail)
     with pytest.raises(OSError, match="disk full"):
         write_bvh(motion, out)
     assert out.read_text().startswith("HIERARCHY")  # the previous file, untouched
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.bvh", "source.bvh"]  # no temporary left
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "out.bvh",
+        "source.bvh",
+    ]  # no temporary left

@@ -39,7 +39,10 @@ def test_info_json(capsys):
     assert 0.8 < low < high < 1.1
     assert 3.0 < summary["distance_walked_m"] < 3.8  # the manifest: a straight walk of about 3.4 m
     assert summary["dropped_frames"] == [
-        {"file_frame": 0, "reason": "synthetic T-pose (near-rest rotations, discontinuous with the capture)"}
+        {
+            "file_frame": 0,
+            "reason": "synthetic T-pose (near-rest rotations, discontinuous with the capture)",
+        }
     ]
 
 

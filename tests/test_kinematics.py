@@ -27,9 +27,13 @@ def _matrix_fk(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
                 positions[frame, joint] = local_t[frame, joint]
                 world_r[frame, joint] = local_r[frame, joint]
             else:
-                positions[frame, joint] = positions[frame, parent] + world_r[frame, parent] @ local_t[frame, joint]
+                positions[frame, joint] = (
+                    positions[frame, parent] + world_r[frame, parent] @ local_t[frame, joint]
+                )
                 world_r[frame, joint] = world_r[frame, parent] @ local_r[frame, joint]
-    sites = np.einsum("tsij,sj->tsi", world_r[:, skeleton.end_site_parents], skeleton.end_site_offsets)
+    sites = np.einsum(
+        "tsij,sj->tsi", world_r[:, skeleton.end_site_parents], skeleton.end_site_offsets
+    )
     return positions, world_r, positions[:, skeleton.end_site_parents] + sites
 
 
@@ -45,7 +49,9 @@ def test_world_poses_match_matrix_fk(walk):
     poses = world_poses(walk)
     assert poses.positions.shape == (60, 31, 3) and poses.orientations_wxyz.shape == (60, 31, 4)
     np.testing.assert_allclose(poses.positions, positions, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(rotations.to_matrix(poses.orientations_wxyz), world_r, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        rotations.to_matrix(poses.orientations_wxyz), world_r, rtol=0, atol=1e-12
+    )
     np.testing.assert_allclose(poses.end_site_positions, sites, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(forward_kinematics(walk), poses.positions)
     assert poses.positions.flags.c_contiguous and poses.orientations_wxyz.flags.c_contiguous

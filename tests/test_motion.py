@@ -20,7 +20,11 @@ def _chain(frames: int = 11, fps: float = 10.0) -> Motion:
         joint_names=("root", "a", "b"),
         parents=np.array([-1, 0, 1]),
         offsets=np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 0.5], [0.3, 0.0, 0.0]]),
-        channels=(("Xposition", "Yposition", "Zposition", "Zrotation", "Yrotation", "Xrotation"), ("Zrotation",), ("Xrotation",)),
+        channels=(
+            ("Xposition", "Yposition", "Zposition", "Zrotation", "Yrotation", "Xrotation"),
+            ("Zrotation",),
+            ("Xrotation",),
+        ),
     )
     t = np.arange(frames) / fps
     rot = np.zeros((frames, 3, 4))
@@ -50,7 +54,9 @@ def test_slicing():
     assert every_other.num_frames == 6 and every_other.fps == 5.0
     np.testing.assert_array_equal(every_other.root_translation, motion.root_translation[::2])
     assert every_other.duration == pytest.approx(motion.duration)
-    assert np.shares_memory(part.rotations_wxyz, motion.rotations_wxyz)  # cheap: a view of read-only data
+    assert np.shares_memory(
+        part.rotations_wxyz, motion.rotations_wxyz
+    )  # cheap: a view of read-only data
     with pytest.raises(ParameterError, match="sliced with a slice"):
         motion[3]
     with pytest.raises(ParameterError, match="step forward"):
@@ -62,11 +68,21 @@ def test_resample_matches_closed_form():
     for fps in (25.0, 7.0, 3.0):
         out = motion.resample(fps)
         t = np.arange(out.num_frames) / fps
-        assert out.fps == fps and t[-1] <= motion.duration + 1e-12 and motion.duration - t[-1] < 1.0 / fps
-        np.testing.assert_allclose(out.root_translation, np.stack([t, 2 * t, np.ones_like(t)], axis=1), atol=1e-12)
+        assert (
+            out.fps == fps
+            and t[-1] <= motion.duration + 1e-12
+            and motion.duration - t[-1] < 1.0 / fps
+        )
+        np.testing.assert_allclose(
+            out.root_translation, np.stack([t, 2 * t, np.ones_like(t)], axis=1), atol=1e-12
+        )
         # Constant angular velocity about a fixed axis: slerp is exact, not just close.
-        np.testing.assert_allclose(out.rotations_wxyz[:, 1], rotations.exp(np.outer(t, [0.0, 0.0, 1.0])), atol=1e-12)
-        np.testing.assert_allclose(out.rotations_wxyz[:, 2], rotations.exp(np.outer(t, [0.5, 0.0, 0.0])), atol=1e-12)
+        np.testing.assert_allclose(
+            out.rotations_wxyz[:, 1], rotations.exp(np.outer(t, [0.0, 0.0, 1.0])), atol=1e-12
+        )
+        np.testing.assert_allclose(
+            out.rotations_wxyz[:, 2], rotations.exp(np.outer(t, [0.5, 0.0, 0.0])), atol=1e-12
+        )
 
 
 def test_resample_takes_the_short_arc_and_keeps_joint_translations():
@@ -78,8 +94,15 @@ def test_resample_takes_the_short_arc_and_keeps_joint_translations():
     flipped = motion.with_arrays(rotations_wxyz=rot, joint_translations=trans)
     out = flipped.resample(2.0)
     t = np.arange(5) / 2.0
-    assert rotations.angle_between(out.rotations_wxyz[:, 1], rotations.exp(np.outer(t, [0.0, 0.0, 1.0]))).max() < 1e-12
-    np.testing.assert_allclose(out.joint_translations[:, 2, 0], [0.3, 0.4, 0.5, 0.6, 0.7], atol=1e-12)
+    assert (
+        rotations.angle_between(
+            out.rotations_wxyz[:, 1], rotations.exp(np.outer(t, [0.0, 0.0, 1.0]))
+        ).max()
+        < 1e-12
+    )
+    np.testing.assert_allclose(
+        out.joint_translations[:, 2, 0], [0.3, 0.4, 0.5, 0.6, 0.7], atol=1e-12
+    )
     with pytest.raises(ParameterError, match="fps must be positive"):
         motion.resample(0.0)
 
@@ -95,7 +118,12 @@ def test_resample_of_a_real_clip_keeps_its_path():
 
 def test_arrays_are_read_only_and_never_shared_with_the_caller():
     motion = _chain()
-    for array in (motion.root_translation, motion.rotations_wxyz, motion.skeleton.offsets, motion.skeleton.parents):
+    for array in (
+        motion.root_translation,
+        motion.rotations_wxyz,
+        motion.skeleton.offsets,
+        motion.skeleton.parents,
+    ):
         with pytest.raises(ValueError, match="read-only"):
             array[0] = 0
     mine = np.zeros((11, 3))
@@ -119,7 +147,10 @@ def test_arrays_are_read_only_and_never_shared_with_the_caller():
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        ({"root_translation": np.zeros((10, 3))}, r"root_translation \(T, 3\) and rotations_wxyz \(T, 3, 4\)"),
+        (
+            {"root_translation": np.zeros((10, 3))},
+            r"root_translation \(T, 3\) and rotations_wxyz \(T, 3, 4\)",
+        ),
         ({"rotations_wxyz": np.zeros((11, 3, 4))}, "must be unit quaternions"),
         ({"root_translation": np.full((11, 3), np.nan)}, "must be finite"),
         ({"fps": 0.0}, "fps must be positive"),

@@ -41,12 +41,18 @@ def _scipy_euler(order: str, angles: np.ndarray) -> np.ndarray:
 def test_from_euler_is_intrinsic_in_channel_order():
     # ZYX means R = Rz @ Ry @ Rx: the product of single-axis rotations, left to right.
     a, b, c = 0.3, -1.1, 2.0
-    single = [rotations.from_euler(np.array([x]), axis) for x, axis in ((a, "Z"), (b, "Y"), (c, "X"))]
+    single = [
+        rotations.from_euler(np.array([x]), axis) for x, axis in ((a, "Z"), (b, "Y"), (c, "X"))
+    ]
     expected = rotations.multiply(rotations.multiply(single[0], single[1]), single[2])
-    np.testing.assert_allclose(rotations.from_euler(np.array([a, b, c]), "ZYX"), expected, atol=1e-15)
+    np.testing.assert_allclose(
+        rotations.from_euler(np.array([a, b, c]), "ZYX"), expected, atol=1e-15
+    )
     np.testing.assert_allclose(
         rotations.to_matrix(expected),
-        Rotation.from_euler("Z", a).as_matrix() @ Rotation.from_euler("Y", b).as_matrix() @ Rotation.from_euler("X", c).as_matrix(),
+        Rotation.from_euler("Z", a).as_matrix()
+        @ Rotation.from_euler("Y", b).as_matrix()
+        @ Rotation.from_euler("X", c).as_matrix(),
         atol=1e-15,
     )
 
@@ -93,7 +99,9 @@ def test_from_euler_checks_the_angle_count():
 def test_multiply_rotate_conjugate_match_scipy():
     _same_rotation(rotations.multiply(Q, P), (_scipy(Q) * _scipy(P)).as_quat(scalar_first=True))
     np.testing.assert_allclose(rotations.rotate(Q, V), _scipy(Q).apply(V), atol=1e-12)
-    np.testing.assert_allclose(rotations.rotate(rotations.conjugate(Q), rotations.rotate(Q, V)), V, atol=1e-12)
+    np.testing.assert_allclose(
+        rotations.rotate(rotations.conjugate(Q), rotations.rotate(Q, V)), V, atol=1e-12
+    )
     # Broadcasting: one rotation, many vectors; many rotations, one vector.
     np.testing.assert_allclose(rotations.rotate(Q[0], V), _scipy(Q[0]).apply(V), atol=1e-12)
     np.testing.assert_allclose(rotations.rotate(Q, V[0]), _scipy(Q).apply(V[0]), atol=1e-12)
@@ -135,13 +143,20 @@ def test_angle_between_is_exact_for_small_angles():
     for angle in (1e-10, 1e-6, 0.5, np.pi - 1e-6):
         turned = rotations.multiply(Q[:5], rotations.exp(np.array([0.0, angle, 0.0])))
         np.testing.assert_allclose(rotations.angle_between(Q[:5], turned), angle, rtol=1e-6)
-    np.testing.assert_allclose(rotations.angle_between(Q, P), (_scipy(Q).inv() * _scipy(P)).magnitude(), atol=1e-12)
+    np.testing.assert_allclose(
+        rotations.angle_between(Q, P), (_scipy(Q).inv() * _scipy(P)).magnitude(), atol=1e-12
+    )
 
 
 def test_slerp_matches_scipy_and_takes_the_short_arc():
     fraction = RNG.uniform(0, 1, 200)
     got = rotations.slerp(Q, P, fraction)
-    expected = np.array([Slerp([0, 1], _scipy(np.stack([q, p])))(f).as_quat(scalar_first=True) for q, p, f in zip(Q, P, fraction)])
+    expected = np.array(
+        [
+            Slerp([0, 1], _scipy(np.stack([q, p])))(f).as_quat(scalar_first=True)
+            for q, p, f in zip(Q, P, fraction)
+        ]
+    )
     _same_rotation(got, expected, atol=1e-10)
     # Endpoints, and -P is treated like P.
     _same_rotation(rotations.slerp(Q, P, np.zeros(200)), Q)
@@ -150,5 +165,7 @@ def test_slerp_matches_scipy_and_takes_the_short_arc():
 
 
 def test_normalize():
-    np.testing.assert_allclose(np.linalg.norm(rotations.normalize(Q * 3.0), axis=-1), 1.0, atol=1e-15)
+    np.testing.assert_allclose(
+        np.linalg.norm(rotations.normalize(Q * 3.0), axis=-1), 1.0, atol=1e-15
+    )
     np.testing.assert_allclose(rotations.normalize(Q * 3.0), Q, atol=1e-15)

@@ -18,9 +18,15 @@ INFO_SCHEMA = 1
 def add_parser(subcommands: argparse._SubParsersAction) -> None:
     parser = subcommands.add_parser("info", help="describe a BVH clip")
     parser.add_argument("clip", help="BVH file")
-    parser.add_argument("--unit", choices=sorted(UNITS), help="the file's length unit (default: detect)")
-    parser.add_argument("--up-axis", choices=("y", "z"), default="y", help="the file's up axis (default y)")
-    parser.add_argument("--keep-tpose", action="store_true", help="keep a synthetic T-pose in frame 0")
+    parser.add_argument(
+        "--unit", choices=sorted(UNITS), help="the file's length unit (default: detect)"
+    )
+    parser.add_argument(
+        "--up-axis", choices=("y", "z"), default="y", help="the file's up axis (default y)"
+    )
+    parser.add_argument(
+        "--keep-tpose", action="store_true", help="keep a synthetic T-pose in frame 0"
+    )
     parser.add_argument("--json", action="store_true", help="print JSON instead of text")
     parser.set_defaults(handler=run)
 
@@ -40,9 +46,14 @@ def clip_summary(motion: Motion) -> dict:
         "metres_per_unit": motion.skeleton.layout.metres_per_unit,
         "up_axis": motion.skeleton.layout.up_axis,
         "height_m": float(np.ptp(first_frame[:, 2])),
-        "root_height_range_m": [float(motion.root_translation[:, 2].min()), float(motion.root_translation[:, 2].max())],
+        "root_height_range_m": [
+            float(motion.root_translation[:, 2].min()),
+            float(motion.root_translation[:, 2].max()),
+        ],
         "distance_walked_m": float(np.sum(np.linalg.norm(np.diff(root_xy, axis=0), axis=1))),
-        "dropped_frames": [{"file_frame": d.file_frame, "reason": d.reason} for d in motion.dropped_frames],
+        "dropped_frames": [
+            {"file_frame": d.file_frame, "reason": d.reason} for d in motion.dropped_frames
+        ],
     }
 
 
@@ -51,9 +62,16 @@ def run(args: argparse.Namespace) -> int:
     summary = clip_summary(motion)
     summary["unit_detected"] = args.unit is None
     if args.json:
-        print(json.dumps({"meta": {"schema": INFO_SCHEMA, "physedit": __version__}, **summary}, indent=2))
+        print(
+            json.dumps(
+                {"meta": {"schema": INFO_SCHEMA, "physedit": __version__}, **summary}, indent=2
+            )
+        )
         return 0
-    dropped = ", ".join(f"frame {d['file_frame']} ({d['reason']})" for d in summary["dropped_frames"]) or "nothing"
+    dropped = (
+        ", ".join(f"frame {d['file_frame']} ({d['reason']})" for d in summary["dropped_frames"])
+        or "nothing"
+    )
     low, high = summary["root_height_range_m"]
     print(
         f"{summary['file']}\n"

@@ -65,7 +65,9 @@ def _rotation_columns(joints: list[ParsedJoint]) -> list[tuple[str, list[int]]]:
     out = []
     column = 0
     for joint in joints:
-        picked = [(c[0], column + k) for k, c in enumerate(joint.channels) if c in ROTATION_CHANNELS]
+        picked = [
+            (c[0], column + k) for k, c in enumerate(joint.channels) if c in ROTATION_CHANNELS
+        ]
         out.append(("".join(axis for axis, _ in picked), [col for _, col in picked]))
         column += len(joint.channels)
     return out
@@ -76,7 +78,11 @@ def _position_columns(joints: list[ParsedJoint]) -> list[tuple[int, int, int]]:
     out = []
     column = 0
     for index, joint in enumerate(joints):
-        out += [(index, "XYZ".index(c[0]), column + k) for k, c in enumerate(joint.channels) if c in POSITION_CHANNELS]
+        out += [
+            (index, "XYZ".index(c[0]), column + k)
+            for k, c in enumerate(joint.channels)
+            if c in POSITION_CHANNELS
+        ]
         column += len(joint.channels)
     return out
 
@@ -136,7 +142,9 @@ def _is_synthetic_tpose(angles: np.ndarray, first_capture: int) -> bool:
     return jump > 1.0 and jump > 5.0 * (np.median(steps) if steps else 0.0)
 
 
-def _synthetic_frames(rows: np.ndarray, rotation_cols: list[int], keep_tpose: bool) -> list[DroppedFrame]:
+def _synthetic_frames(
+    rows: np.ndarray, rotation_cols: list[int], keep_tpose: bool
+) -> list[DroppedFrame]:
     """Leading frames that were not captured: the converter's T-pose and all-zero glitch rows.
 
     All-zero rows count as glitches only when a frame that is not all zero follows them; a file
@@ -150,13 +158,17 @@ def _synthetic_frames(rows: np.ndarray, rotation_cols: list[int], keep_tpose: bo
     dropped = []
     if not keep_tpose:
         if _is_synthetic_tpose(rows[: first_capture + 6][:, rotation_cols], first_capture):
-            dropped.append(DroppedFrame(0, "synthetic T-pose (near-rest rotations, discontinuous with the capture)"))
+            dropped.append(
+                DroppedFrame(
+                    0, "synthetic T-pose (near-rest rotations, discontinuous with the capture)"
+                )
+            )
         elif not rows[0].any():
             dropped.append(DroppedFrame(0, _GLITCH))
     return dropped + [DroppedFrame(frame, _GLITCH) for frame in range(1, first_capture)]
 
 
-def _local_rotations(rows: np.ndarray, orders: list[tuple[str, list[int]]], axis_map) -> np.ndarray:  # noqa: ANN001
+def _local_rotations(rows: np.ndarray, orders: list[tuple[str, list[int]]], axis_map) -> np.ndarray:
     """Shape (T, J, 4): local rotations in world axes, one batched Euler conversion per rotation order."""
     local_q = np.empty((rows.shape[0], len(orders), 4))
     groups: dict[str, list[int]] = {}
@@ -230,14 +242,18 @@ def read_bvh(
             stacklevel=2,
         )
         drop = [d.file_frame for d in dropped]
-        rows = rows[len(drop) :] if drop == list(range(len(drop))) else np.delete(rows, drop, axis=0)
+        rows = (
+            rows[len(drop) :] if drop == list(range(len(drop))) else np.delete(rows, drop, axis=0)
+        )
     frames = rows.shape[0]
 
     offsets_file = np.array([j.offset for j in joints])
     positions = _position_columns(joints)
     inner = sorted({joint for joint, _, _ in positions if joint > 0})
     moving = [0] + inner  # joints whose translation can change per frame
-    translations = np.repeat(offsets_file[moving][None], frames, axis=0)  # (T, len(moving), 3) file units
+    translations = np.repeat(
+        offsets_file[moving][None], frames, axis=0
+    )  # (T, len(moving), 3) file units
     for joint, axis, column in positions:
         translations[:, moving.index(joint), axis] = rows[:, column]
     translations = rotations.rotate(axis_q, translations * scale)
@@ -253,7 +269,9 @@ def read_bvh(
         offsets=offsets,
         channels=tuple(j.channels for j in joints),
         end_site_parents=np.array([s[0] for s in parsed.end_sites], dtype=int),
-        end_site_offsets=rotations.rotate(axis_q, np.array([s[1] for s in parsed.end_sites]).reshape(-1, 3) * scale),
+        end_site_offsets=rotations.rotate(
+            axis_q, np.array([s[1] for s in parsed.end_sites]).reshape(-1, 3) * scale
+        ),
         layout=FileLayout(unit=unit, metres_per_unit=scale, up_axis=up_axis),
     )
     return Motion(

@@ -65,14 +65,20 @@ class _Tokens:
 
     def take(self, what: str) -> tuple[str, int]:
         if self.pos >= len(self.items):
-            raise InputFileError(self.path, f"file ends in the hierarchy, expected {what}", self.end_line)
+            raise InputFileError(
+                self.path, f"file ends in the hierarchy, expected {what}", self.end_line
+            )
         self.pos += 1
         return self.items[self.pos - 1]
 
     def rest_of_line(self, line: int) -> list[str]:
         """The remaining tokens on ``line``, up to an opening brace."""
         out = []
-        while self.pos < len(self.items) and self.items[self.pos][1] == line and self.items[self.pos][0] != "{":
+        while (
+            self.pos < len(self.items)
+            and self.items[self.pos][1] == line
+            and self.items[self.pos][0] != "{"
+        ):
             out.append(self.items[self.pos][0])
             self.pos += 1
         return out
@@ -84,7 +90,9 @@ class _Tokens:
             try:
                 value = float(token)
             except ValueError:
-                raise InputFileError(self.path, f"expected {count} numbers after {what}, found {token!r}", line) from None
+                raise InputFileError(
+                    self.path, f"expected {count} numbers after {what}, found {token!r}", line
+                ) from None
             if not np.isfinite(value):
                 raise InputFileError(self.path, f"{what} value {token!r} is not finite", line)
             values.append(value)
@@ -100,13 +108,17 @@ def _channel_list(tokens: _Tokens, line: int) -> tuple[str, ...]:
         raise InputFileError(path, f"expected a channel count after CHANNELS, found {found}", line)
     count, names = int(words[0]), words[1:]
     if len(names) != count:
-        raise InputFileError(path, f"CHANNELS {count} lists {len(names)} channel names on its line", line)
+        raise InputFileError(
+            path, f"CHANNELS {count} lists {len(names)} channel names on its line", line
+        )
     channels = []
     for name in names:
         canonical = name[:1].upper() + name[1:].lower()
         if canonical not in _KNOWN_CHANNELS:
             raise InputFileError(
-                path, f"unknown channel {name!r}; expected one of {', '.join(_KNOWN_CHANNELS)}", line
+                path,
+                f"unknown channel {name!r}; expected one of {', '.join(_KNOWN_CHANNELS)}",
+                line,
             )
         channels.append(canonical)
     if len(set(channels)) != len(channels):
@@ -114,11 +126,17 @@ def _channel_list(tokens: _Tokens, line: int) -> tuple[str, ...]:
     return tuple(channels)
 
 
-def _parse_hierarchy(path: Path, lines: list[str], motion_line: int) -> tuple[list[ParsedJoint], list]:
+def _parse_hierarchy(
+    path: Path, lines: list[str], motion_line: int
+) -> tuple[list[ParsedJoint], list]:
     """Joints and End Sites from the lines before MOTION (``motion_line`` is its 1-based number)."""
     tokens = _Tokens(path, lines, motion_line)
     if not tokens.more() or tokens.items[0][0].upper() != "HIERARCHY":
-        raise InputFileError(path, "expected HIERARCHY at the start of the file", tokens.items[0][1] if tokens.more() else 1)
+        raise InputFileError(
+            path,
+            "expected HIERARCHY at the start of the file",
+            tokens.items[0][1] if tokens.more() else 1,
+        )
     tokens.pos = 1
     joints: list[ParsedJoint] = []
     sites: list[tuple[int, np.ndarray]] = []
@@ -134,7 +152,9 @@ def _parse_hierarchy(path: Path, lines: list[str], motion_line: int) -> tuple[li
                 raise InputFileError(path, f"JOINT {where}", line)
             if stack and stack[-1] < 0:
                 raise InputFileError(path, "a joint cannot be inside an End Site", line)
-            words = tokens.rest_of_line(line)  # the name is on the keyword's line ("ROOT Root" is fine)
+            words = tokens.rest_of_line(
+                line
+            )  # the name is on the keyword's line ("ROOT Root" is fine)
             if not words:
                 raise InputFileError(path, f"{token} has no name", line)
             name = " ".join(words)  # some exporters keep spaces in bone names
@@ -142,7 +162,9 @@ def _parse_hierarchy(path: Path, lines: list[str], motion_line: int) -> tuple[li
                 raise InputFileError(path, f"joint name {name!r} is used twice", line)
             brace, brace_line = tokens.take("{")
             if brace != "{":
-                raise InputFileError(path, f"expected '{{' after {token} {name}, found {brace!r}", brace_line)
+                raise InputFileError(
+                    path, f"expected '{{' after {token} {name}, found {brace!r}", brace_line
+                )
             joints.append(ParsedJoint(name, stack[-1] if stack else -1, np.zeros(3), line=line))
             stack.append(len(joints) - 1)
         elif keyword == "END":
@@ -176,7 +198,9 @@ def _parse_hierarchy(path: Path, lines: list[str], motion_line: int) -> tuple[li
         raise InputFileError(path, "the hierarchy has no ROOT joint", motion_line)
     if stack:
         open_name = joints[stack[-1]].name if stack[-1] >= 0 else "an End Site"
-        raise InputFileError(path, f"{open_name} is not closed with '}}' before MOTION", motion_line)
+        raise InputFileError(
+            path, f"{open_name} is not closed with '}}' before MOTION", motion_line
+        )
     return joints, sites
 
 
@@ -189,7 +213,7 @@ def _header(path: Path, lines: list[str], index: int, label: str) -> tuple[str, 
     text = " ".join(lines[index].split())  # "Frame\tTime:" and doubled spaces read as "Frame Time:"
     if not text.lower().startswith(label.lower()):
         raise InputFileError(path, f"expected '{label} ...', found {text[:40]!r}", index + 1)
-    return text[len(label):].strip(), index
+    return text[len(label) :].strip(), index
 
 
 def _check_rows(path: Path, rows: list[str], first_line: int, columns: int) -> np.ndarray:
@@ -199,19 +223,27 @@ def _check_rows(path: Path, rows: list[str], first_line: int, columns: int) -> n
         values = row.split()
         if len(values) != columns:
             raise InputFileError(
-                path, f"expected {columns} values on this MOTION line, found {len(values)}", first_line + index
+                path,
+                f"expected {columns} values on this MOTION line, found {len(values)}",
+                first_line + index,
             )
         for column, value in enumerate(values):
             try:
                 data[index, column] = float(value)
             except ValueError:
-                raise InputFileError(path, f"expected a number on this MOTION line, found {value!r}", first_line + index) from None
+                raise InputFileError(
+                    path,
+                    f"expected a number on this MOTION line, found {value!r}",
+                    first_line + index,
+                ) from None
             if not np.isfinite(data[index, column]):
                 raise InputFileError(path, f"value {value!r} is not finite", first_line + index)
     return data
 
 
-def _motion_rows(path: Path, rows: list[str], first_line: int, frames: int, columns: int) -> np.ndarray:
+def _motion_rows(
+    path: Path, rows: list[str], first_line: int, frames: int, columns: int
+) -> np.ndarray:
     """The MOTION block as a (frames, columns) array; ``first_line`` is the 1-based line of rows[0]."""
     while rows and not rows[-1].strip():
         rows = rows[:-1]
@@ -221,7 +253,9 @@ def _motion_rows(path: Path, rows: list[str], first_line: int, frames: int, colu
         if rows and len(rows[-1].split()) != columns:
             partial = f"; its last line holds {len(rows[-1].split())} of {columns} values"
         raise InputFileError(
-            path, f"file ends after {len(rows)} of the {frames} frames in 'Frames:' (truncated?){partial}", last
+            path,
+            f"file ends after {len(rows)} of the {frames} frames in 'Frames:' (truncated?){partial}",
+            last,
         )
     if len(rows) > frames:
         warnings.warn(
@@ -248,14 +282,22 @@ def parse_bvh_text(path: Path, text: str) -> ParsedFile:
         InputFileError: the text is not a well-formed BVH file; the message gives the line.
     """
     lines = text.splitlines()
-    motion_index = next((i for i, line in enumerate(lines) if line.strip().upper() == "MOTION"), None)
+    motion_index = next(
+        (i for i, line in enumerate(lines) if line.strip().upper() == "MOTION"), None
+    )
     if motion_index is None:
-        raise InputFileError(path, "no MOTION section: the file is truncated or not a BVH file", max(len(lines), 1))
+        raise InputFileError(
+            path, "no MOTION section: the file is truncated or not a BVH file", max(len(lines), 1)
+        )
     joints, sites = _parse_hierarchy(path, lines[:motion_index], motion_index + 1)
 
     frames_text, frames_index = _header(path, lines, motion_index + 1, "Frames:")
     if not frames_text.isdigit():
-        raise InputFileError(path, f"expected a whole number after 'Frames:', found {frames_text!r}", frames_index + 1)
+        raise InputFileError(
+            path,
+            f"expected a whole number after 'Frames:', found {frames_text!r}",
+            frames_index + 1,
+        )
     frames = int(frames_text)
     if frames == 0:
         raise InputFileError(path, "'Frames: 0': the file has no motion", frames_index + 1)
@@ -263,9 +305,15 @@ def parse_bvh_text(path: Path, text: str) -> ParsedFile:
     try:
         frame_time = float(time_text)
     except ValueError:
-        raise InputFileError(path, f"expected a number after 'Frame Time:', found {time_text!r}", time_index + 1) from None
+        raise InputFileError(
+            path, f"expected a number after 'Frame Time:', found {time_text!r}", time_index + 1
+        ) from None
     if not (np.isfinite(frame_time) and frame_time > 0):
-        raise InputFileError(path, f"Frame Time must be a positive number of seconds, found {time_text}", time_index + 1)
+        raise InputFileError(
+            path,
+            f"Frame Time must be a positive number of seconds, found {time_text}",
+            time_index + 1,
+        )
 
     columns = sum(len(j.channels) for j in joints)
     rows = _motion_rows(path, lines[time_index + 1 :], time_index + 2, frames, columns)

@@ -28,7 +28,9 @@ _WRITE_RESOLUTION_M = 1e-8
 _LOSS_TOLERANCE = 1e-9
 
 
-def _hierarchy_text(skeleton: Skeleton, offsets: np.ndarray, sites: np.ndarray, channels, fmt: str) -> list[str]:
+def _hierarchy_text(
+    skeleton: Skeleton, offsets: np.ndarray, sites: np.ndarray, channels, fmt: str
+) -> list[str]:
     """The HIERARCHY lines, tab-indented; offsets and sites already in file units and axes."""
     out = ["HIERARCHY"]
 
@@ -42,7 +44,14 @@ def _hierarchy_text(skeleton: Skeleton, offsets: np.ndarray, sites: np.ndarray, 
         for child in skeleton.children(joint):
             write_joint(int(child), depth + 1)
         for site in np.flatnonzero(skeleton.end_site_parents == joint):
-            out.extend([f"{pad}\tEnd Site", pad + "\t{", f"{pad}\t\tOFFSET " + " ".join(fmt % v for v in sites[site]), pad + "\t}"])
+            out.extend(
+                [
+                    f"{pad}\tEnd Site",
+                    pad + "\t{",
+                    f"{pad}\t\tOFFSET " + " ".join(fmt % v for v in sites[site]),
+                    pad + "\t}",
+                ]
+            )
         out.append(pad + "}")
 
     write_joint(0, 0)
@@ -56,7 +65,7 @@ def _channels_with_order(channels: tuple[str, ...], order: str | None) -> tuple[
     return positions + tuple(f"{axis}rotation" for axis in order)
 
 
-def _euler_columns(file_q: np.ndarray, channels, names) -> list[np.ndarray | None]:  # noqa: ANN001
+def _euler_columns(file_q: np.ndarray, channels, names) -> list[np.ndarray | None]:
     """Per joint, (T, k) angles [deg] for its k rotation channels, continuous across frames.
 
     Raises ParameterError where a joint rotates about an axis its channels lack (writing would lose it).
@@ -64,7 +73,9 @@ def _euler_columns(file_q: np.ndarray, channels, names) -> list[np.ndarray | Non
     out: list[np.ndarray | None] = [None] * len(channels)
     groups: dict[str, list[int]] = {}
     for joint, joint_channels in enumerate(channels):
-        groups.setdefault("".join(c[0] for c in joint_channels if c in ROTATION_CHANNELS), []).append(joint)
+        groups.setdefault(
+            "".join(c[0] for c in joint_channels if c in ROTATION_CHANNELS), []
+        ).append(joint)
     for order, members in groups.items():
         full = order + "".join(a for a in "XYZ" if a not in order)
         if order:
@@ -78,7 +89,11 @@ def _euler_columns(file_q: np.ndarray, channels, names) -> list[np.ndarray | Non
             alternative = (angles + [180.0, 0.0, 180.0]) * [1.0, -1.0, 1.0] + [0.0, 180.0, 0.0]
             angles = np.where(flip[..., None], (alternative + 180.0) % 360.0 - 180.0, angles)
         if len(order) < 3:
-            stored = rotations.from_euler(angles[..., : len(order)], order, degrees=True) if order else rotations.IDENTITY_WXYZ
+            stored = (
+                rotations.from_euler(angles[..., : len(order)], order, degrees=True)
+                if order
+                else rotations.IDENTITY_WXYZ
+            )
             lost = np.max(rotations.angle_between(stored, file_q[:, members]), axis=0)
             if np.any(lost > _LOSS_TOLERANCE):
                 joint = members[int(np.argmax(lost))]
@@ -93,14 +108,25 @@ def _euler_columns(file_q: np.ndarray, channels, names) -> list[np.ndarray | Non
     return out
 
 
-def _file_columns(motion: Motion, channels, axis_inv: np.ndarray, scale: float) -> tuple[np.ndarray, list[bool]]:
+def _file_columns(
+    motion: Motion, channels, axis_inv: np.ndarray, scale: float
+) -> tuple[np.ndarray, list[bool]]:
     """Shape (T, C): the MOTION numbers in file units, axes and degrees; and which columns are positions."""
     names = motion.skeleton.joint_names
     translations = rotations.rotate(axis_inv, motion.local_translations()) / scale
-    moved = np.abs(translations - rotations.rotate(axis_inv, motion.skeleton.offsets) / scale).max(axis=0) * scale
+    moved = (
+        np.abs(translations - rotations.rotate(axis_inv, motion.skeleton.offsets) / scale).max(
+            axis=0
+        )
+        * scale
+    )
     for joint, joint_channels in enumerate(channels):
         stored = [c for c in joint_channels if c in POSITION_CHANNELS]
-        lost = [axis for axis in range(3) if "XYZ"[axis] + "position" not in stored and moved[joint, axis] > _LOSS_TOLERANCE]
+        lost = [
+            axis
+            for axis in range(3)
+            if "XYZ"[axis] + "position" not in stored and moved[joint, axis] > _LOSS_TOLERANCE
+        ]
         if lost:
             # Refuse to drop a translation silently; the layout needs position channels for it.
             raise ParameterError(
@@ -150,7 +176,6 @@ def write_bvh(
     """
     skeleton = motion.skeleton
     scale = metres_per_unit(unit) if unit is not None else skeleton.layout.metres_per_unit
-    unit = unit or skeleton.layout.unit
     up_axis = up_axis or skeleton.layout.up_axis
     axis_inv = rotations.conjugate(axis_rotation(up_axis))
     if rotation_order is not None and sorted(rotation_order.upper()) != ["X", "Y", "Z"]:
@@ -158,9 +183,17 @@ def write_bvh(
     if chunk_frames < 1:
         raise ParameterError(f"chunk_frames must be at least 1, got {chunk_frames}")
     path = Path(path)
-    if motion.source and path.exists() and Path(motion.source).exists() and os.path.samefile(path, motion.source):
+    if (
+        motion.source
+        and path.exists()
+        and Path(motion.source).exists()
+        and os.path.samefile(path, motion.source)
+    ):
         raise ParameterError(f"{path} is the file this motion was read from; write to a new file")
-    channels = tuple(_channels_with_order(c, rotation_order and rotation_order.upper()) for c in skeleton.channels)
+    channels = tuple(
+        _channels_with_order(c, rotation_order and rotation_order.upper())
+        for c in skeleton.channels
+    )
 
     position_decimals = max(6, int(np.ceil(-np.log10(_WRITE_RESOLUTION_M / scale) - 1e-9)))
     position_fmt = f"%.{position_decimals}f"
@@ -168,11 +201,19 @@ def write_bvh(
     def to_file(vectors: np.ndarray) -> np.ndarray:
         return rotations.rotate(axis_inv, vectors) / scale
 
-    header = _hierarchy_text(skeleton, to_file(skeleton.offsets), to_file(skeleton.end_site_offsets), channels, position_fmt)
+    header = _hierarchy_text(
+        skeleton,
+        to_file(skeleton.offsets),
+        to_file(skeleton.end_site_offsets),
+        channels,
+        position_fmt,
+    )
     header += ["MOTION", f"Frames: {motion.num_frames}", f"Frame Time: {1.0 / motion.fps:.12g}"]
     data, is_position = _file_columns(motion, channels, axis_inv, scale)
     # One %-format per chunk keeps the loop in C; rows cost the same however long the clip is.
-    row_format = " ".join(position_fmt if p else f"%.{_ANGLE_DECIMALS}f" for p in is_position) + "\n"
+    row_format = (
+        " ".join(position_fmt if p else f"%.{_ANGLE_DECIMALS}f" for p in is_position) + "\n"
+    )
 
     with open_atomic(path) as out:
         out.write("\n".join(header) + "\n")

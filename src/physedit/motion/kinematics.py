@@ -27,7 +27,7 @@ def _frames_first(planes: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(planes.transpose(2, 0, 1))
 
 
-def _rotate_offset(q1: np.ndarray, q2: np.ndarray, base: np.ndarray, v, out: np.ndarray) -> None:  # noqa: ANN001
+def _rotate_offset(q1: np.ndarray, q2: np.ndarray, base: np.ndarray, v, out: np.ndarray) -> None:
     """out = base + q v q* for the quaternion q = q1 + q2 j (complex planes (T,)).
 
     Args:
@@ -62,7 +62,11 @@ def _world_planes(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     world_p = np.empty((skeleton.num_joints, 3, motion.num_frames))
     world_q[0] = local[0]
     world_p[0] = motion.root_translation.T
-    moving = None if motion.joint_translations is None else np.ascontiguousarray(motion.joint_translations.transpose(1, 2, 0))
+    moving = (
+        None
+        if motion.joint_translations is None
+        else np.ascontiguousarray(motion.joint_translations.transpose(1, 2, 0))
+    )
     # Parents come before children, so one pass in index order is enough.
     for joint in range(1, skeleton.num_joints):
         parent = skeleton.parents[joint]
@@ -80,7 +84,9 @@ def _world_planes(motion: Motion) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             world_p[joint] = world_p[parent]
     sites = np.empty((len(skeleton.end_site_parents), 3, motion.num_frames))
     for site, parent in enumerate(skeleton.end_site_parents):
-        _rotate_offset(*world_q[parent], world_p[parent], skeleton.end_site_offsets[site], sites[site])
+        _rotate_offset(
+            *world_q[parent], world_p[parent], skeleton.end_site_offsets[site], sites[site]
+        )
     return world_p, world_q, sites
 
 
@@ -91,7 +97,9 @@ def world_poses(motion: Motion) -> WorldPoses:
     (its rest offset, or its position channels) and r_j its local rotation.
     """
     positions, orientations, sites = _world_planes(motion)
-    orientations = _frames_first(orientations).view(np.float64)  # (T, J, 2) complex -> (T, J, 4) wxyz
+    orientations = _frames_first(orientations).view(
+        np.float64
+    )  # (T, J, 2) complex -> (T, J, 4) wxyz
     return WorldPoses(_frames_first(positions), orientations, _frames_first(sites))
 
 

@@ -110,16 +110,18 @@ class Motion:
         if self.joint_translations is not None:
             out = self.joint_translations.copy()
         else:
-            out = np.broadcast_to(self.skeleton.offsets, (self.num_frames,) + self.skeleton.offsets.shape).copy()
+            out = np.broadcast_to(
+                self.skeleton.offsets, (self.num_frames,) + self.skeleton.offsets.shape
+            ).copy()
         out[:, 0] = self.root_translation
         return out
 
-    def with_arrays(self, **changes: object) -> "Motion":
+    def with_arrays(self, **changes: object) -> Motion:
         """A new motion with some fields replaced; writable arrays passed in are copied, so later
         changes to them do not reach the motion."""
         return replace(self, **changes)
 
-    def __getitem__(self, frames: slice) -> "Motion":
+    def __getitem__(self, frames: slice) -> Motion:
         """Frames by slice, e.g. motion[10:50] or motion[::2] (fps follows the step)."""
         if not isinstance(frames, slice):
             raise ParameterError("a motion is sliced with a slice of frames, e.g. motion[10:50]")
@@ -131,14 +133,16 @@ class Motion:
             fps=self.fps / step,
             root_translation=self.root_translation[frames],
             rotations_wxyz=self.rotations_wxyz[frames],
-            joint_translations=None if self.joint_translations is None else self.joint_translations[frames],
+            joint_translations=None
+            if self.joint_translations is None
+            else self.joint_translations[frames],
         )
 
-    def copy(self) -> "Motion":
+    def copy(self) -> Motion:
         """An independent motion (the arrays are read-only, so sharing them is safe)."""
         return replace(self)
 
-    def resample(self, fps: float) -> "Motion":
+    def resample(self, fps: float) -> Motion:
         """The same motion sampled at ``fps``: linear in positions, slerp in rotations.
 
         The new frames start at time 0 and cover the original duration (the last new frame is at or
@@ -157,12 +161,16 @@ class Motion:
             return a[lower] * (1 - w) + a[upper] * w
 
         rot = rotations.slerp(
-            self.rotations_wxyz[lower], self.rotations_wxyz[upper], np.broadcast_to(frac[:, None], lower.shape + (self.skeleton.num_joints,))
+            self.rotations_wxyz[lower],
+            self.rotations_wxyz[upper],
+            np.broadcast_to(frac[:, None], lower.shape + (self.skeleton.num_joints,)),
         )
         return replace(
             self,
             fps=float(fps),
             root_translation=lerp(self.root_translation),
             rotations_wxyz=rot,
-            joint_translations=None if self.joint_translations is None else lerp(self.joint_translations),
+            joint_translations=None
+            if self.joint_translations is None
+            else lerp(self.joint_translations),
         )

@@ -129,10 +129,18 @@ def to_matrix(q: np.ndarray) -> np.ndarray:
 
 def _intrinsic(order: str, angles: np.ndarray) -> tuple[str, np.ndarray]:
     """An Euler order as uppercase intrinsic axes; lowercase (extrinsic, as in scipy) is reversed."""
-    if not order or any(axis not in "XYZ" for axis in order.upper()) or not (order.isupper() or order.islower()):
-        raise ParameterError(f"Euler order must be letters of XYZ, all upper (intrinsic) or all lower (extrinsic); got {order!r}")
+    if (
+        not order
+        or any(axis not in "XYZ" for axis in order.upper())
+        or not (order.isupper() or order.islower())
+    ):
+        raise ParameterError(
+            f"Euler order must be letters of XYZ, all upper (intrinsic) or all lower (extrinsic); got {order!r}"
+        )
     if angles.shape[-1:] != (len(order),):
-        raise ParameterError(f"Euler order {order!r} needs angles of shape (..., {len(order)}), got {angles.shape}")
+        raise ParameterError(
+            f"Euler order {order!r} needs angles of shape (..., {len(order)}), got {angles.shape}"
+        )
     if order.islower():
         # Extrinsic x-y-z about fixed axes is intrinsic Z-Y-X about moving ones, angles reversed.
         return order[::-1].upper(), angles[..., ::-1]

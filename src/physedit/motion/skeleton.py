@@ -61,8 +61,15 @@ class Skeleton:
                 f"skeleton with {n} joints needs parents (J,), offsets (J, 3) and J channel lists; "
                 f"got {parents.shape}, {offsets.shape}, {len(self.channels)}"
             )
-        if n == 0 or parents[0] != -1 or np.any(parents[1:] >= np.arange(1, n)) or np.any(parents[1:] < 0):
-            raise ParameterError("skeleton parents must list the root first (-1) and parents before children")
+        if (
+            n == 0
+            or parents[0] != -1
+            or np.any(parents[1:] >= np.arange(1, n))
+            or np.any(parents[1:] < 0)
+        ):
+            raise ParameterError(
+                "skeleton parents must list the root first (-1) and parents before children"
+            )
         if len(set(self.joint_names)) != n:
             raise ParameterError("skeleton joint names must be unique")
         if site_parents.shape[0] != site_offsets.shape[0]:

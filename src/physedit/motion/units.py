@@ -33,7 +33,11 @@ def detect_unit(height_in_file_units: float) -> tuple[str, bool]:
     """
     if not height_in_file_units > 0:
         return "m", False
-    fits = [u for u, s in UNITS.items() if HUMAN_HEIGHT_RANGE[0] <= height_in_file_units * s <= HUMAN_HEIGHT_RANGE[1]]
+    fits = [
+        u
+        for u, s in UNITS.items()
+        if HUMAN_HEIGHT_RANGE[0] <= height_in_file_units * s <= HUMAN_HEIGHT_RANGE[1]
+    ]
     if fits:
         return fits[0], True
     target = np.sqrt(HUMAN_HEIGHT_RANGE[0] * HUMAN_HEIGHT_RANGE[1])
