@@ -1,5 +1,6 @@
 """The spacetime solver: closed-form optima, Jacobians against finite differences, real clips on terrain."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -183,3 +184,20 @@ def test_real_clips_meet_the_acceptance_figures_with_less_change_than_the_spline
     assert result.report.history_m[-1] <= result.report.tolerance_m
     spline = _acceptance(edit(motion, ground, solver="spline"), ground)
     assert figures.joint_angle_change_mean_deg <= spline.joint_angle_change_mean_deg
+
+
+def test_edit_command_runs_the_spacetime_solver_end_to_end(tmp_path):
+    from physedit.cli.main import main
+
+    out, report = tmp_path / "run.bvh", tmp_path / "report.json"
+    code = main([
+        "edit", str(DATA / "09_01-run.bvh"), "--terrain", "bumps", "-o", str(out),
+        "--solver", "spacetime", "--report", str(report), "--option", "smoothness_s=0.02",
+    ])
+    assert code == 0
+    written = json.loads(report.read_text())
+    assert written["solver"]["solver"] == "spacetime" and written["solver"]["converged"]
+    assert written["evaluation"]["planted_error_max_mm"] <= PLANTED_LIMIT_MM
+    assert written["evaluation"]["penetration_max_mm"] <= PENETRATION_LIMIT_MM
+    edited = physedit.read_bvh(out)
+    assert edited.num_frames == physedit.read_bvh(DATA / "09_01-run.bvh").num_frames
