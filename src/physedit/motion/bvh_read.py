@@ -109,7 +109,6 @@ def _choose_unit(path: Path, parsed: ParsedFile, up_index: int, unit: str | None
         )
         height = float(extents.max())
     if unit is not None:
-        metres_per_unit(unit)
         return unit
     unit, confident = detect_unit(height)
     if not confident:
@@ -242,18 +241,18 @@ def read_bvh(
             stacklevel=2,
         )
         drop = [d.file_frame for d in dropped]
+        leading = drop == list(range(len(drop)))
         rows = (
-            rows[len(drop) :] if drop == list(range(len(drop))) else np.delete(rows, drop, axis=0)
-        )
+            rows[len(drop) :] if leading else np.delete(rows, drop, axis=0)
+        )  # a view when leading
     frames = rows.shape[0]
 
     offsets_file = np.array([j.offset for j in joints])
     positions = _position_columns(joints)
     inner = sorted({joint for joint, _, _ in positions if joint > 0})
     moving = [0] + inner  # joints whose translation can change per frame
-    translations = np.repeat(
-        offsets_file[moving][None], frames, axis=0
-    )  # (T, len(moving), 3) file units
+    # (T, len(moving), 3) in file units: the OFFSETs, with the position channels written over them.
+    translations = np.repeat(offsets_file[moving][None], frames, axis=0)
     for joint, axis, column in positions:
         translations[:, moving.index(joint), axis] = rows[:, column]
     translations = rotations.rotate(axis_q, translations * scale)
