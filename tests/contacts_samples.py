@@ -18,6 +18,7 @@ from physedit.motion import Motion, Skeleton, read_bvh
 
 DATA = Path(__file__).parent / "data"
 
+
 @functools.cache
 def bundled(name: str) -> Motion:
     """A bundled clip, read once (the loader's note about the dropped T-pose frame silenced)."""
@@ -77,7 +78,10 @@ def _trajectory(plan: Plan, foot: str, role: str, ground: float, lateral: float)
     # A virtual contact after the clip gives the last swing its end.
     spans.append((spans[-1][0] + plan.period, spans[-1][1] + plan.period))
     forward = BALL_FORWARD if role == "ball" else 0.0
-    place = {i: (i - 1) * plan.stride + forward + (0.5 * plan.stride if foot == "right" else 0.0) for i in range(len(spans))}
+    place = {
+        i: (i - 1) * plan.stride + forward + (0.5 * plan.stride if foot == "right" else 0.0)
+        for i in range(len(spans))
+    }
     rest = ground + CLEARANCE[role]
     frames = np.arange(plan.frames)
     out = np.empty((plan.frames, 3))
@@ -94,7 +98,9 @@ def _trajectory(plan: Plan, foot: str, role: str, ground: float, lateral: float)
     return out
 
 
-def synthetic_walk(plan: Plan = Plan(), ground: float = 0.0, noise_m: float = 0.0, seed: int = 0) -> Motion:
+def synthetic_walk(
+    plan: Plan = Plan(), ground: float = 0.0, noise_m: float = 0.0, seed: int = 0
+) -> Motion:
     """A walk along +x whose heel and ball contacts are ``plan.intervals``, on level ground at ``ground``."""
     skeleton = Skeleton(
         joint_names=NAMES,
@@ -110,8 +116,7 @@ def synthetic_walk(plan: Plan = Plan(), ground: float = 0.0, noise_m: float = 0.
         for role in ("heel", "ball")
     }
     rng = np.random.default_rng(seed)
-    for key in world:
-        world[key] = world[key] + rng.normal(0.0, noise_m, world[key].shape)
+    world = {key: path + rng.normal(0.0, noise_m, path.shape) for key, path in world.items()}
     root = 0.5 * (world["left", "heel"] + world["right", "heel"]) + np.array([0.0, 0.0, 0.9])
     local = np.zeros((plan.frames, 5, 3))
     local[:, 0] = root
@@ -130,10 +135,10 @@ class Plane:
     def __init__(self, height: float = 0.0, grade_x: float = 0.0):
         self.height, self.grade_x = height, grade_x
 
-    def height_at(self, xy, outside: str = "raise"):  # noqa: ANN001, ANN201
+    def height_at(self, xy, outside: str = "raise"):
         return self.height + self.grade_x * np.asarray(xy, dtype=float)[..., 0]
 
-    def normal_at(self, xy, outside: str = "raise"):  # noqa: ANN001, ANN201
+    def normal_at(self, xy, outside: str = "raise"):
         normal = np.array([-self.grade_x, 0.0, 1.0]) / np.hypot(self.grade_x, 1.0)
         return np.broadcast_to(normal, np.shape(xy)[:-1] + (3,)).copy()
 
@@ -144,10 +149,12 @@ class Banked:
     def __init__(self, amplitude: float, middle: float = 0.0, width: float = 0.01):
         self.amplitude, self.middle, self.width = amplitude, middle, width
 
-    def height_at(self, xy, outside: str = "raise"):  # noqa: ANN001, ANN201
-        return self.amplitude * np.tanh((np.asarray(xy, dtype=float)[..., 1] - self.middle) / self.width)
+    def height_at(self, xy, outside: str = "raise"):
+        return self.amplitude * np.tanh(
+            (np.asarray(xy, dtype=float)[..., 1] - self.middle) / self.width
+        )
 
-    def normal_at(self, xy, outside: str = "raise"):  # noqa: ANN001, ANN201
+    def normal_at(self, xy, outside: str = "raise"):
         y = np.asarray(xy, dtype=float)[..., 1] - self.middle
         slope = self.amplitude / self.width / np.cosh(y / self.width) ** 2
         normal = np.stack([np.zeros_like(slope), -slope, np.ones_like(slope)], axis=-1)

@@ -32,7 +32,9 @@ def walk_constraints(walk):
 
 
 def test_round_trip_keeps_every_field(tmp_path, walk_constraints):
-    placed = walk_constraints.with_constraints(walk_constraints.constraints, Placement(math.radians(30), (1.0, -2.0, 0.5)))
+    placed = walk_constraints.with_constraints(
+        walk_constraints.constraints, Placement(math.radians(30), (1.0, -2.0, 0.5))
+    )
     path = write_constraints(placed, tmp_path / "c.json")
     back = read_constraints(path)
     assert back.fps == placed.fps and back.source == placed.source and len(back) == len(placed)
@@ -68,7 +70,9 @@ def test_constraints_cover_each_phase_with_its_planted_points(walk, walk_constra
     for step in contacts.steps:
         for role in ("heel", "ball"):
             point = f"{step.foot}_{role}"
-            mine = [c for c in walk_constraints.of_point(point) if step.first <= c.first <= step.last]
+            mine = [
+                c for c in walk_constraints.of_point(point) if step.first <= c.first <= step.last
+            ]
             assert all(np.array_equal(c.target, mine[0].target) for c in mine)
 
 
@@ -90,30 +94,49 @@ def test_a_hand_written_file_with_a_hand_constraint_reads(tmp_path, walk):
 
 
 BAD_FILES = [
-    ("{\n  \"version\": 1,\n  \"fps\": 120,\n  \"constraints\": [,]\n}", r"c\.json:4: not valid JSON"),
-    ('[1, 2]', "expected a JSON object"),
+    ('{\n  "version": 1,\n  "fps": 120,\n  "constraints": [,]\n}', r"c\.json:4: not valid JSON"),
+    ("[1, 2]", "expected a JSON object"),
     ('{"fps": 120, "constraints": []}', "missing 'version'"),
     ('{"version": 2, "fps": 120, "constraints": []}', "format version 2 is not supported"),
     ('{"version": 1, "fps": 0, "constraints": []}', "fps must be a positive number"),
     ('{"version": 1, "fps": 120, "constraints": {}}', "'constraints' must be a list"),
     ('{"version": 1, "fps": 120, "constraint": []}', "unknown key 'constraint'"),
-    ('{"version": 1, "fps": 120, "constraints": [{"point": "left_heel", "first": 1, "last": 2, "target": [0, 0, 0]}]}',
-     r"constraints\[0\]: 'joint' is required for foot point 'left_heel'"),
-    ('{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": 9, "last": 2, "target": [0, 0, 0]}]}',
-     r"constraints\[0\]: first frame 9 is after last frame 2"),
-    ('{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": -1, "last": 2, "target": [0, 0, 0]}]}',
-     r"constraints\[0\]\.first must be a frame number"),
-    ('{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": 1.5, "last": 2, "target": [0, 0, 0]}]}',
-     r"constraints\[0\]\.first must be a frame number"),
-    ('{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": 1, "last": 2, "target": [0, 0]}]}',
-     r"constraints\[0\]\.target must be 3 numbers"),
-    ('{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": 1, "last": 2, "target": [0, 0, "a"]}]}',
-     r"constraints\[0\]\.target must be 3 numbers"),
-    ('{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": 1, "last": 2, "target": [0, 0, 0], "orientation": [1, 0, 0, 0]}]}',
-     r"constraints\[0\]: unknown key 'orientation'; allowed keys are"),
-    ('{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": 1, "last": 2, "target": [0, 0, 0], "orientation_wxyz": [0, 0, 0, 0]}]}',
-     "a zero quaternion is no orientation"),
-    ('{"version": 1, "fps": 120, "placement": {"yaw_deg": 10}, "constraints": []}', "placement: missing 'translation'"),
+    (
+        '{"version": 1, "fps": 120, "constraints": [{"point": "left_heel", "first": 1, "last": 2, "target": [0, 0, 0]}]}',
+        r"constraints\[0\]: 'joint' is required for foot point 'left_heel'",
+    ),
+    (
+        '{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": 9, "last": 2, "target": [0, 0, 0]}]}',
+        r"constraints\[0\]: first frame 9 is after last frame 2",
+    ),
+    (
+        '{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": -1, "last": 2, "target": [0, 0, 0]}]}',
+        r"constraints\[0\]\.first must be a frame number",
+    ),
+    (
+        '{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": 1.5, "last": 2, "target": [0, 0, 0]}]}',
+        r"constraints\[0\]\.first must be a frame number",
+    ),
+    (
+        '{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": 1, "last": 2, "target": [0, 0]}]}',
+        r"constraints\[0\]\.target must be 3 numbers",
+    ),
+    (
+        '{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": 1, "last": 2, "target": [0, 0, "a"]}]}',
+        r"constraints\[0\]\.target must be 3 numbers",
+    ),
+    (
+        '{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": 1, "last": 2, "target": [0, 0, 0], "orientation": [1, 0, 0, 0]}]}',
+        r"constraints\[0\]: unknown key 'orientation'; allowed keys are",
+    ),
+    (
+        '{"version": 1, "fps": 120, "constraints": [{"point": "Head", "first": 1, "last": 2, "target": [0, 0, 0], "orientation_wxyz": [0, 0, 0, 0]}]}',
+        "a zero quaternion is no orientation",
+    ),
+    (
+        '{"version": 1, "fps": 120, "placement": {"yaw_deg": 10}, "constraints": []}',
+        "placement: missing 'translation'",
+    ),
 ]
 
 

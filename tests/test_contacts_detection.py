@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from contacts_samples import CLEARANCE, Plan, Plane, bundled, synthetic_walk
@@ -63,7 +65,9 @@ def _scaled(plan: Plan, fps: float) -> Plan:
 def test_synthetic_contacts_are_found_within_one_frame(fps, ground, noise):
     plan = _scaled(Plan(starts=((10, 130, 250, 370), (70, 190, 310))), fps)
     contacts = detect_contacts(synthetic_walk(plan, ground=ground, noise_m=noise, seed=3))
-    shortest = 3  # a contact cut to one or two frames by the clip start is below what a filter can see
+    shortest = (
+        3  # a contact cut to one or two frames by the clip start is below what a filter can see
+    )
     for point in POINTS:
         foot, role = point.split("_")
         expected = [(a, b) for a, b in plan.intervals(foot, role) if b - a + 1 >= shortest]
@@ -77,7 +81,9 @@ def test_synthetic_steps_have_their_four_events_and_three_phases():
     inner = [s for s in contacts.steps if s.complete]
     assert [s.foot for s in inner] == ["left", "right", "left", "right", "left", "right"]
     for step in inner:
-        start = next(s for s in plan.starts[0 if step.foot == "left" else 1] if abs(s - step.first) <= 1)
+        start = next(
+            s for s in plan.starts[0 if step.foot == "left" else 1] if abs(s - step.first) <= 1
+        )
         events = {
             "heel_strike": start,
             "ball_strike": start + plan.heel_only,
@@ -86,7 +92,11 @@ def test_synthetic_steps_have_their_four_events_and_three_phases():
         }
         for name, frame in events.items():
             assert abs(step.events[name] - frame) <= 1, (step, name, frame)
-        kinds = [p.kind for p in contacts.phases if p.foot == step.foot and step.first <= p.first <= step.last]
+        kinds = [
+            p.kind
+            for p in contacts.phases
+            if p.foot == step.foot and step.first <= p.first <= step.last
+        ]
         assert kinds == ["heel", "flat", "ball"]
 
 
@@ -101,8 +111,18 @@ def test_floor_track_finds_a_raised_foothold_visited_once():
     # A point rests at 0, at 0.35 m (one step up, visited once), then at 0 again; it is slow while it
     # settles onto the raised foothold, so that approach belongs to the rest and measures above it.
     settle = np.linspace(0.40, 0.35, 12)
-    heights = np.concatenate([np.zeros(60), np.linspace(0, 0.5, 24), np.linspace(0.5, 0.4, 12), settle,
-                              np.full(60, 0.35), np.linspace(0.35, 0.5, 24), np.linspace(0.5, 0.0, 24), np.zeros(60)])
+    heights = np.concatenate(
+        [
+            np.zeros(60),
+            np.linspace(0, 0.5, 24),
+            np.linspace(0.5, 0.4, 12),
+            settle,
+            np.full(60, 0.35),
+            np.linspace(0.35, 0.5, 24),
+            np.linspace(0.5, 0.0, 24),
+            np.zeros(60),
+        ]
+    )
     slow = np.ones_like(heights, dtype=bool)
     slow[60:96] = slow[168:216] = False
     floor = floor_track(heights[:, None], slow[:, None], 120.0, ContactThresholds())[:, 0]
@@ -135,7 +155,9 @@ def test_given_ground_heights_are_measured_from_it():
 
 def _tilted(motion, grade: float):
     """The synthetic walk with z += grade * x for every joint."""
-    world = point_positions(motion, ["LeftFoot", "LeftToeBase", "RightFoot", "RightToeBase", "Hips"])
+    world = point_positions(
+        motion, ["LeftFoot", "LeftToeBase", "RightFoot", "RightToeBase", "Hips"]
+    )
     world[..., 2] += grade * world[..., 0]
     local = np.array(motion.joint_translations)
     root = world[:, 4]
@@ -170,7 +192,7 @@ def test_real_walk_steps_alternate_left_and_right(clip, request):
     contacts = detect_contacts(request.getfixturevalue(clip))
     observed = [s.foot for s in contacts.steps if s.first > 0]  # steps whose strike is in the clip
     assert len(observed) >= 4
-    assert all(a != b for a, b in zip(observed[:-1], observed[1:])), observed
+    assert all(a != b for a, b in itertools.pairwise(observed)), observed
 
 
 @pytest.mark.parametrize("clip", ["walk", "brisk"])

@@ -45,8 +45,12 @@ def test_point_positions_match_forward_kinematics_of_joints_and_end_sites(walk):
     skeleton = walk.skeleton
     got = point_positions(walk, ["left_heel", "right_ball", "left_toe", "Head"])
     assert got.shape == (walk.num_frames, 4, 3)
-    np.testing.assert_allclose(got[:, 0], poses.positions[:, skeleton.index("LeftFoot")], atol=1e-12)
-    np.testing.assert_allclose(got[:, 1], poses.positions[:, skeleton.index("RightToeBase")], atol=1e-12)
+    np.testing.assert_allclose(
+        got[:, 0], poses.positions[:, skeleton.index("LeftFoot")], atol=1e-12
+    )
+    np.testing.assert_allclose(
+        got[:, 1], poses.positions[:, skeleton.index("RightToeBase")], atol=1e-12
+    )
     site = skeleton.end_site_of(skeleton.index("LeftToeBase"))
     np.testing.assert_allclose(got[:, 2], poses.end_site_positions[:, site], atol=1e-12)
     np.testing.assert_allclose(got[:, 3], poses.positions[:, skeleton.index("Head")], atol=1e-12)
@@ -61,23 +65,43 @@ def test_point_positions_match_forward_kinematics_of_joints_and_end_sites(walk):
             ("mixamorig:LeftFoot", "mixamorig:LeftToeBase"),
         ),
         (
-            {"LeftFoot": "Bip01 L Foot", "LeftToeBase": "Bip01 L Toe0", "RightFoot": "Bip01 R Foot", "RightToeBase": "Bip01 R Toe0"},
+            {
+                "LeftFoot": "Bip01 L Foot",
+                "LeftToeBase": "Bip01 L Toe0",
+                "RightFoot": "Bip01 R Foot",
+                "RightToeBase": "Bip01 R Toe0",
+            },
             "3ds Max Biped",
             ("Bip01 L Foot", "Bip01 L Toe0"),
         ),
         (
-            {"LeftFoot": "Bip001 L Foot", "LeftToeBase": "Bip001 L Toe0", "RightFoot": "Bip001 R Foot", "RightToeBase": "Bip001 R Toe0"},
+            {
+                "LeftFoot": "Bip001 L Foot",
+                "LeftToeBase": "Bip001 L Toe0",
+                "RightFoot": "Bip001 R Foot",
+                "RightToeBase": "Bip001 R Toe0",
+            },
             "3ds Max Biped",
             ("Bip001 L Foot", "Bip001 L Toe0"),
         ),
         # SMPL's L_Foot is the toe joint: it must become the ball, not the heel.
         (
-            {"LeftFoot": "L_Ankle", "LeftToeBase": "L_Foot", "RightFoot": "R_Ankle", "RightToeBase": "R_Foot"},
+            {
+                "LeftFoot": "L_Ankle",
+                "LeftToeBase": "L_Foot",
+                "RightFoot": "R_Ankle",
+                "RightToeBase": "R_Foot",
+            },
             "SMPL",
             ("L_Ankle", "L_Foot"),
         ),
         (
-            {"LeftFoot": "left_ankle", "LeftToeBase": "left_foot", "RightFoot": "right_ankle", "RightToeBase": "right_foot"},
+            {
+                "LeftFoot": "left_ankle",
+                "LeftToeBase": "left_foot",
+                "RightFoot": "right_ankle",
+                "RightToeBase": "right_foot",
+            },
             "SMPL",
             ("left_ankle", "left_foot"),
         ),
@@ -87,12 +111,22 @@ def test_conventions_are_recognised(walk, names, convention, expected):
     points = find_foot_points(renamed(walk, names).skeleton)
     assert points.convention == convention
     assert (points["left_heel"].joint, points["left_ball"].joint) == expected
-    assert points["left_toe"].joint == expected[1]  # the toe tip is the End Site under the ball joint
+    assert (
+        points["left_toe"].joint == expected[1]
+    )  # the toe tip is the End Site under the ball joint
 
 
 def test_named_toe_end_joint_wins_over_the_end_site(walk):
-    motion = renamed(walk, {"LeftFoot": "Bip01 L Foot", "LeftToeBase": "Bip01 L Toe0", "RightFoot": "Bip01 R Foot",
-                            "RightToeBase": "Bip01 R Toe0", "LeftHand": "Bip01 L Toe0Nub"})
+    motion = renamed(
+        walk,
+        {
+            "LeftFoot": "Bip01 L Foot",
+            "LeftToeBase": "Bip01 L Toe0",
+            "RightFoot": "Bip01 R Foot",
+            "RightToeBase": "Bip01 R Toe0",
+            "LeftHand": "Bip01 L Toe0Nub",
+        },
+    )
     points = find_foot_points(motion.skeleton)
     assert points["left_toe"] == FootPoint("left_toe", "Bip01 L Toe0Nub")
 
@@ -110,7 +144,12 @@ def test_user_overrides_name_the_joints_and_offsets(walk):
     motion = renamed(walk, {"LeftFoot": "pied_g", "RightFoot": "pied_d"})
     points = find_foot_points(
         motion.skeleton,
-        {"left_heel": ("pied_g", (0.0, 0.0, -0.05)), "right_heel": "pied_d", "left_ball": "LeftToeBase", "right_ball": "RightToeBase"},
+        {
+            "left_heel": ("pied_g", (0.0, 0.0, -0.05)),
+            "right_heel": "pied_d",
+            "left_ball": "LeftToeBase",
+            "right_ball": "RightToeBase",
+        },
     )
     assert points.convention == "user"
     assert "left_toe" not in points
@@ -118,9 +157,13 @@ def test_user_overrides_name_the_joints_and_offsets(walk):
     ankle = world_poses(motion)
     j = motion.skeleton.index("pied_g")
     # The offset is in the ankle's frame: 5 cm below it in the rest pose, turned with the foot.
-    turned = ankle.positions[:, j] + np.einsum("tij,j->ti", _matrices(ankle.orientations_wxyz[:, j]), [0, 0, -0.05])
+    turned = ankle.positions[:, j] + np.einsum(
+        "tij,j->ti", _matrices(ankle.orientations_wxyz[:, j]), [0, 0, -0.05]
+    )
     np.testing.assert_allclose(got[:, 0], turned, atol=1e-12)
-    np.testing.assert_allclose(np.linalg.norm(got[:, 0] - ankle.positions[:, j], axis=1), 0.05, atol=1e-12)
+    np.testing.assert_allclose(
+        np.linalg.norm(got[:, 0] - ankle.positions[:, j], axis=1), 0.05, atol=1e-12
+    )
 
 
 def _matrices(q: np.ndarray) -> np.ndarray:

@@ -41,10 +41,16 @@ def test_flat_ground_at_zero_reproduces_the_original_targets(walk, contacts):
     result = transplant(walk, contacts, terrain.flat(0.0), orientation=True)
     assert len(result.constraints) == len(result.source_constraints) > 0
     for moved, original in zip(result.constraints, result.source_constraints):
-        assert (moved.point, moved.first, moved.last) == (original.point, original.first, original.last)
+        assert (moved.point, moved.first, moved.last) == (
+            original.point,
+            original.first,
+            original.last,
+        )
         np.testing.assert_allclose(moved.target, original.target, atol=1e-9)
         if original.orientation_wxyz is not None:
-            np.testing.assert_allclose(moved.orientation_wxyz, original.orientation_wxyz, atol=1e-12)
+            np.testing.assert_allclose(
+                moved.orientation_wxyz, original.orientation_wxyz, atol=1e-12
+            )
     np.testing.assert_allclose(result.root_offset_m, 0.0, atol=1e-9)
     np.testing.assert_allclose(result.motion.root_translation, walk.root_translation, atol=1e-9)
 
@@ -63,15 +69,22 @@ def test_slope_targets_lie_on_the_slope_at_their_clearance(walk, contacts):
     for moved, original in zip(result.constraints, result.source_constraints):
         x, y, z = original.target
         # Placement written out: turn about z by yaw, then shift.
-        expected_xy = [math.cos(yaw) * x - math.sin(yaw) * y + shift[0], math.sin(yaw) * x + math.cos(yaw) * y + shift[1]]
+        expected_xy = [
+            math.cos(yaw) * x - math.sin(yaw) * y + shift[0],
+            math.sin(yaw) * x + math.cos(yaw) * y + shift[1],
+        ]
         np.testing.assert_allclose(moved.target[:2], expected_xy, atol=1e-9)
         clearance = z - 0.0  # captured on the floor z = 0
-        assert moved.target[2] - clearance == pytest.approx(math.tan(angle) * moved.target[0], abs=1e-9)
+        assert moved.target[2] - clearance == pytest.approx(
+            math.tan(angle) * moved.target[0], abs=1e-9
+        )
         if original.orientation_wxyz is not None:
             # The foot's sole normal (world up seen from the original foot) now follows the slope normal.
             sole_up = rotations.rotate(rotations.conjugate(original.orientation_wxyz), UP)
             np.testing.assert_allclose(
-                rotations.rotate(moved.orientation_wxyz, sole_up), [-math.sin(angle), 0.0, math.cos(angle)], atol=1e-9
+                rotations.rotate(moved.orientation_wxyz, sole_up),
+                [-math.sin(angle), 0.0, math.cos(angle)],
+                atol=1e-9,
             )
     assert sum(c.orientation_wxyz is not None for c in result.constraints) >= 4
 
@@ -89,7 +102,9 @@ def test_root_offset_follows_the_slope_smoothly(walk, contacts):
     grade = math.tan(math.radians(8.0))
     result = transplant(walk, contacts, terrain.slope(8.0), place=True)
     x = result.motion.root_translation[:, 0]
-    middle = slice(60, walk.num_frames - 60)  # away from the clip's ends, where the filter holds the level
+    middle = slice(
+        60, walk.num_frames - 60
+    )  # away from the clip's ends, where the filter holds the level
     fit = np.polyfit(x[middle], result.root_offset_m[middle], 1)
     assert fit[0] == pytest.approx(grade, rel=0.02)  # rises with the ground, metre for metre walked
     assert np.max(np.abs(np.polyval(fit, x[middle]) - result.root_offset_m[middle])) < 0.01
@@ -111,8 +126,10 @@ def test_root_offset_does_not_bob_at_the_step_frequency(walk, contacts):
     half = int(np.mean([c.end - c.first for c in gait_cycles(contacts)]) / 2)
     margin = int(2 * ROOT_SMOOTHING_S * walk.fps)
 
-    def bob(offset):  # noqa: ANN001, ANN202
-        return np.max(np.abs(offset[half:] - offset[:-half])[margin : walk.num_frames - margin - half])
+    def bob(offset):
+        return np.max(
+            np.abs(offset[half:] - offset[:-half])[margin : walk.num_frames - margin - half]
+        )
 
     assert bob(raw) > 0.09
     assert bob(smooth) < 0.1 * bob(raw)
@@ -128,23 +145,32 @@ def test_placement_lays_the_path_along_x_through_the_origin(walk):
     np.testing.assert_allclose(centre, 0.0, atol=1e-9)
     np.testing.assert_allclose(root[:, 2], walk.root_translation[:, 2], atol=1e-12)
     # Rigid: forward kinematics of the placed clip is the placed forward kinematics.
-    np.testing.assert_allclose(forward_kinematics(placed), placement.apply_points(forward_kinematics(walk)), atol=1e-9)
+    np.testing.assert_allclose(
+        forward_kinematics(placed), placement.apply_points(forward_kinematics(walk)), atol=1e-9
+    )
 
 
 def test_a_clip_in_place_keeps_its_heading(walk):
     standing = walk[:1].with_arrays(
-        root_translation=np.repeat(walk.root_translation[:1], 50, axis=0) + np.linspace(0, 0.02, 50)[:, None],
+        root_translation=np.repeat(walk.root_translation[:1], 50, axis=0)
+        + np.linspace(0, 0.02, 50)[:, None],
         rotations_wxyz=np.repeat(walk.rotations_wxyz[:1], 50, axis=0),
     )
     placement = place_along_x(standing)
     assert placement.yaw_rad == 0.0
-    np.testing.assert_allclose(placement.apply_points(standing.root_translation)[:, :2].mean(axis=0), 0.0, atol=0.02)
+    np.testing.assert_allclose(
+        placement.apply_points(standing.root_translation)[:, :2].mean(axis=0), 0.0, atol=0.02
+    )
 
 
 def test_placements_compose_in_order():
     first, second = Placement(0.3, (1.0, 2.0, 0.0)), Placement(-1.1, (0.0, -1.0, 0.5))
     points = np.random.default_rng(0).normal(size=(5, 3))
-    np.testing.assert_allclose(first.then(second).apply_points(points), second.apply_points(first.apply_points(points)), atol=1e-12)
+    np.testing.assert_allclose(
+        first.then(second).apply_points(points),
+        second.apply_points(first.apply_points(points)),
+        atol=1e-12,
+    )
 
 
 def test_targets_off_the_terrain_are_an_error(walk, contacts):

@@ -8,12 +8,20 @@ from pathlib import Path
 
 import numpy as np
 
-from physedit.contacts import ContactPhases, FootPoint, detect_contacts, summarize, transplant, write_constraints
+from physedit.contacts import (
+    ContactPhases,
+    FootPoint,
+    detect_contacts,
+    summarize,
+    transplant,
+    write_constraints,
+)
 from physedit.contacts.constraints_json import FORMAT_VERSION
 from physedit.contacts.transplant import constraints_from_contacts
 from physedit.errors import ParameterError
 from physedit.motion import read_bvh
 from physedit.motion.bvh import UNITS
+from physedit.terrain import Terrain, load_terrain, shipped
 
 #: Characters of the timeline: heel only, flat foot, ball only, foot in the air.
 TIMELINE_MARKS = {"heel": "H", "flat": "F", "ball": "B"}
@@ -21,31 +29,43 @@ TIMELINE_WIDTH = 100
 
 
 def add_parser(subcommands: argparse._SubParsersAction) -> None:
-    parser = subcommands.add_parser("contacts", help="find the foot contacts of a clip; write constraints")
-    parser.add_argument("clip", help="BVH file")
-    parser.add_argument("--terrain", help="move the contact targets onto this terrain (a shipped name or a mesh file)")
-    parser.add_argument(
-        "--ground", default="auto", help="the ground the clip was captured on: auto (estimate), a height in m, or a terrain"
+    parser = subcommands.add_parser(
+        "contacts", help="find the foot contacts of a clip; write constraints"
     )
-    parser.add_argument("--place", action="store_true", help="lay the clip's path along +x through the origin first")
-    parser.add_argument("--orientation", action="store_true", help="also hold the feet's orientation in flat-foot phases")
+    parser.add_argument("clip", help="BVH file")
+    parser.add_argument(
+        "--terrain",
+        help="move the contact targets onto this terrain (a shipped name or a mesh file)",
+    )
+    parser.add_argument(
+        "--ground",
+        default="auto",
+        help="the ground the clip was captured on: auto (estimate), a height in m, or a terrain",
+    )
+    parser.add_argument(
+        "--place", action="store_true", help="lay the clip's path along +x through the origin first"
+    )
+    parser.add_argument(
+        "--orientation",
+        action="store_true",
+        help="also hold the feet's orientation in flat-foot phases",
+    )
     parser.add_argument("-o", "--output", help="write the constraints to this JSON file")
-    parser.add_argument("--unit", choices=sorted(UNITS), help="the file's length unit (default: detect)")
-    parser.add_argument("--up-axis", choices=("y", "z"), default="y", help="the file's up axis (default y)")
+    parser.add_argument(
+        "--unit", choices=sorted(UNITS), help="the file's length unit (default: detect)"
+    )
+    parser.add_argument(
+        "--up-axis", choices=("y", "z"), default="y", help="the file's up axis (default y)"
+    )
     parser.set_defaults(handler=run)
 
 
-def _terrain(spec: str):  # noqa: ANN202
+def _terrain(spec: str) -> Terrain:
     """A terrain from a mesh file or a shipped terrain's name."""
-    from physedit import terrain
-
-    loader = getattr(terrain, "load_terrain" if os.path.exists(spec) else "shipped", None)
-    if loader is None:
-        raise ParameterError(f"cannot load terrain {spec!r}: this physedit.terrain has no load_terrain/shipped")
-    return loader(spec)
+    return load_terrain(spec) if os.path.exists(spec) else shipped(spec)
 
 
-def _ground(spec: str):  # noqa: ANN202
+def _ground(spec: str):
     """None for "auto", a height in [m], or a terrain."""
     if spec == "auto":
         return None
@@ -84,7 +104,8 @@ def report(contacts: ContactPhases, source: str) -> str:
     points = contacts.foot_points
     lines = [
         f"{source}: {frames} frames at {fps:.4g} fps ({(frames - 1) / fps:.2f} s)",
-        f"foot points ({points.convention}): " + ", ".join(f"{n} = {_describe(points[n])}" for n in points.names),
+        f"foot points ({points.convention}): "
+        + ", ".join(f"{n} = {_describe(points[n])}" for n in points.names),
         f"ground: {contacts.ground!r}",
         "",
         f"timeline, one column = {per_column} frame(s): H heel only, F flat foot, B ball only, . in the air",
@@ -106,23 +127,28 @@ def report(contacts: ContactPhases, source: str) -> str:
             f"        phases {phases}"
         )
     gait = summarize(contacts)
-    lines += [
-        "",
+    summary = (
         f"{gait.steps} steps ({gait.complete_steps} complete), mean stance {gait.mean_stance_s:.2f} s, "
         f"double support {100 * gait.double_support_share:.0f}% of a gait cycle ({gait.cycles} cycles), "
-        f"flight {100 * gait.flight_share:.0f}% of frames, mean speed in contact {gait.mean_contact_speed_mps:.2f} m/s",
-    ]
+        f"flight {100 * gait.flight_share:.0f}% of frames, "
+        f"mean speed in contact {gait.mean_contact_speed_mps:.2f} m/s"
+    )
+    lines += ["", summary]
     return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:
     if args.output and os.path.exists(args.output) and os.path.samefile(args.output, args.clip):
-        raise ParameterError(f"{args.output} is the input clip; write the constraints to a new file")
+        raise ParameterError(
+            f"{args.output} is the input clip; write the constraints to a new file"
+        )
     motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis)
     contacts = detect_contacts(motion, ground=_ground(args.ground))
     print(report(contacts, args.clip))
     if args.terrain:
-        constraints = transplant(motion, contacts, _terrain(args.terrain), args.place, args.orientation).constraints
+        constraints = transplant(
+            motion, contacts, _terrain(args.terrain), args.place, args.orientation
+        ).constraints
     elif args.place:
         raise ParameterError("--place needs --terrain (the terrain to place the clip on)")
     else:
@@ -130,5 +156,7 @@ def run(args: argparse.Namespace) -> int:
     if args.output:
         write_constraints(constraints, args.output)
         where = f"on terrain {args.terrain}" if args.terrain else "in the original clip"
-        print(f"wrote {len(constraints)} constraints (format version {FORMAT_VERSION}, targets {where}) to {Path(args.output)}")
+        print(
+            f"wrote {len(constraints)} constraints (format version {FORMAT_VERSION}, targets {where}) to {Path(args.output)}"
+        )
     return 0

@@ -6,6 +6,7 @@ from physedit.contacts.detection import detect_contacts, estimate_ground
 from physedit.contacts.footpoints import (
     CONVENTIONS,
     FOOT_POINT_NAMES,
+    REQUIRED_POINT_NAMES,
     FootPoint,
     FootPoints,
     find_foot_points,
@@ -28,6 +29,7 @@ __all__ = [
     "CONVENTIONS",
     "FOOT_POINT_NAMES",
     "PHASE_KINDS",
+    "REQUIRED_POINT_NAMES",
     "Constraint",
     "ConstraintSet",
     "ContactPhase",

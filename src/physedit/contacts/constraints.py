@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, replace
-from typing import Iterator, Sequence
 
 import numpy as np
 
@@ -50,7 +50,9 @@ class Constraint:
             )
         object.__setattr__(self, "first", first)
         object.__setattr__(self, "last", last)
-        object.__setattr__(self, "target", _frozen_vector(self.target, 3, f"target of {self.point!r}"))
+        object.__setattr__(
+            self, "target", _frozen_vector(self.target, 3, f"target of {self.point!r}")
+        )
         if self.orientation_wxyz is not None:
             q = np.array(self.orientation_wxyz, dtype=float).reshape(-1)
             norm = np.linalg.norm(q) if q.shape == (4,) else 0.0
@@ -65,7 +67,9 @@ class Constraint:
         """Shape (N,), the constrained frame indices."""
         return np.arange(self.first, self.last + 1)
 
-    def with_target(self, target: np.ndarray, orientation_wxyz: np.ndarray | None = None) -> "Constraint":
+    def with_target(
+        self, target: np.ndarray, orientation_wxyz: np.ndarray | None = None
+    ) -> Constraint:
         return replace(self, target=target, orientation_wxyz=orientation_wxyz)
 
 
@@ -90,7 +94,9 @@ class ConstraintSet:
         if not np.isfinite(self.fps) or self.fps <= 0:
             raise ParameterError(f"fps must be positive, got {self.fps}")
         object.__setattr__(self, "fps", float(self.fps))
-        object.__setattr__(self, "constraints", tuple(sorted(self.constraints, key=lambda c: (c.first, c.point))))
+        object.__setattr__(
+            self, "constraints", tuple(sorted(self.constraints, key=lambda c: (c.first, c.point)))
+        )
 
     def __iter__(self) -> Iterator[Constraint]:
         return iter(self.constraints)
@@ -112,13 +118,21 @@ class ConstraintSet:
         """Shape (N, 3), every constraint's target in [m]."""
         return np.array([c.target for c in self.constraints]).reshape(-1, 3)
 
-    def with_constraints(self, constraints: Sequence[Constraint], placement: Placement | None = None) -> "ConstraintSet":
-        return replace(self, constraints=tuple(constraints), placement=placement or self.placement)
+    def with_constraints(
+        self, constraints: Sequence[Constraint], placement: Placement | None = None
+    ) -> ConstraintSet:
+        return replace(
+            self,
+            constraints=tuple(constraints),
+            placement=self.placement if placement is None else placement,
+        )
 
     def check_against(self, motion: Motion) -> None:
         """Raise ParameterError unless the frames, fps and joints fit ``motion``."""
         if abs(motion.fps - self.fps) > 1e-6 * self.fps:
-            raise ParameterError(f"constraints are for {self.fps:g} fps, the motion has {motion.fps:g} fps")
+            raise ParameterError(
+                f"constraints are for {self.fps:g} fps, the motion has {motion.fps:g} fps"
+            )
         for c in self.constraints:
             if c.last >= motion.num_frames:
                 raise ParameterError(

@@ -5,13 +5,13 @@ from __future__ import annotations
 import json
 import math
 import os
-import secrets
 from pathlib import Path
 
 from physedit.contacts.constraints import Constraint, ConstraintSet
 from physedit.contacts.footpoints import FOOT_POINT_NAMES
 from physedit.contacts.placement import Placement
 from physedit.errors import InputFileError, ParameterError
+from physedit.motion.atomic import open_atomic
 
 FORMAT_VERSION = 1
 #: Decimals written for positions (micrometres) and quaternion components.
@@ -43,15 +43,8 @@ def write_constraints(constraints: ConstraintSet, path: str | os.PathLike) -> Pa
         lines.extend(f"    {row}," for row in rows[:-1])
         lines.extend([f"    {rows[-1]}", "  ]"])
     lines.append("}")
-    # Mode "x" creates the file exclusively, with the user's umask; the rename is atomic.
-    temporary = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
-    try:
-        with open(temporary, "x", encoding="utf-8", newline="\n") as stream:
-            stream.write("\n".join(lines) + "\n")
-        os.replace(temporary, path)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
+    with open_atomic(path) as stream:
+        stream.write("\n".join(lines) + "\n")
     return path
 
 
@@ -64,7 +57,9 @@ def _constraint_to_dict(c: Constraint) -> dict:
         "target": [round(float(v), POSITION_DECIMALS) for v in c.target],
     }
     if c.orientation_wxyz is not None:
-        row["orientation_wxyz"] = [round(float(v), ORIENTATION_DECIMALS) for v in c.orientation_wxyz]
+        row["orientation_wxyz"] = [
+            round(float(v), ORIENTATION_DECIMALS) for v in c.orientation_wxyz
+        ]
     return row
 
 
@@ -85,7 +80,9 @@ def read_constraints(path: str | os.PathLike) -> ConstraintSet:
     try:
         document = json.loads(text)
     except json.JSONDecodeError as error:
-        raise InputFileError(path, f"not valid JSON: {error.msg} (column {error.colno})", error.lineno) from None
+        raise InputFileError(
+            path, f"not valid JSON: {error.msg} (column {error.colno})", error.lineno
+        ) from None
     try:
         return _parse(document)
     except (ParameterError, _FormatError) as error:
@@ -101,7 +98,9 @@ def _parse(document: object) -> ConstraintSet:
         raise _FormatError("expected a JSON object with version, fps and constraints")
     _check_keys(document, _TOP_KEYS, _REQUIRED_TOP, "the file")
     if document["version"] != FORMAT_VERSION:
-        raise _FormatError(f"format version {document['version']!r} is not supported; this reader knows version {FORMAT_VERSION}")
+        raise _FormatError(
+            f"format version {document['version']!r} is not supported; this reader knows version {FORMAT_VERSION}"
+        )
     fps = _number(document["fps"], "fps")
     entries = document["constraints"]
     if not isinstance(entries, list):
@@ -110,20 +109,26 @@ def _parse(document: object) -> ConstraintSet:
     if source is not None and not isinstance(source, str):
         raise _FormatError("'source' must be a string (the clip's path)")
     constraints = [_parse_constraint(entry, f"constraints[{i}]") for i, entry in enumerate(entries)]
-    placement = _parse_placement(document["placement"]) if document.get("placement") is not None else None
+    placement = (
+        _parse_placement(document["placement"]) if document.get("placement") is not None else None
+    )
     return ConstraintSet(fps, tuple(constraints), placement, source)
 
 
 def _parse_constraint(entry: object, where: str) -> Constraint:
     if not isinstance(entry, dict):
-        raise _FormatError(f"{where}: expected an object like {{\"point\": \"left_heel\", \"joint\": \"LeftFoot\", ...}}")
+        raise _FormatError(
+            f'{where}: expected an object like {{"point": "left_heel", "joint": "LeftFoot", ...}}'
+        )
     _check_keys(entry, _CONSTRAINT_KEYS, _REQUIRED_CONSTRAINT, where)
     point = entry["point"]
     if not isinstance(point, str) or not point:
         raise _FormatError(f"{where}: 'point' must be a foot point name or a joint name")
     joint = entry.get("joint", None if point in FOOT_POINT_NAMES else point)
     if joint is None:
-        raise _FormatError(f"{where}: 'joint' is required for foot point {point!r} (the joint that carries it)")
+        raise _FormatError(
+            f"{where}: 'joint' is required for foot point {point!r} (the joint that carries it)"
+        )
     if not isinstance(joint, str) or not joint:
         raise _FormatError(f"{where}: 'joint' must be a joint name")
     first, last = _frame(entry["first"], f"{where}.first"), _frame(entry["last"], f"{where}.last")
@@ -143,13 +148,18 @@ def _parse_placement(value: object) -> Placement:
         raise _FormatError("'placement' must be an object with yaw_deg and translation")
     _check_keys(value, _PLACEMENT_KEYS, tuple(sorted(_PLACEMENT_KEYS)), "placement")
     yaw = math.radians(_number(value["yaw_deg"], "placement.yaw_deg", positive=False))
-    return Placement(yaw, tuple(_numbers(value["translation"], 3, "placement.translation", "[x, y, z] in metres")))
+    return Placement(
+        yaw,
+        tuple(_numbers(value["translation"], 3, "placement.translation", "[x, y, z] in metres")),
+    )
 
 
 def _check_keys(entry: dict, allowed: set[str], required: tuple[str, ...], where: str) -> None:
     unknown = sorted(set(entry) - allowed)
     if unknown:
-        raise _FormatError(f"{where}: unknown key {', '.join(map(repr, unknown))}; allowed keys are {', '.join(sorted(allowed))}")
+        raise _FormatError(
+            f"{where}: unknown key {', '.join(map(repr, unknown))}; allowed keys are {', '.join(sorted(allowed))}"
+        )
     missing = [key for key in required if key not in entry]
     if missing:
         raise _FormatError(f"{where}: missing {', '.join(map(repr, missing))}")
@@ -161,7 +171,9 @@ def _is_number(value: object) -> bool:
 
 def _number(value: object, where: str, positive: bool = True) -> float:
     if not _is_number(value) or (positive and value <= 0):
-        raise _FormatError(f"{where} must be a {'positive ' if positive else ''}number, got {value!r}")
+        raise _FormatError(
+            f"{where} must be a {'positive ' if positive else ''}number, got {value!r}"
+        )
     return float(value)
 
 

@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 import warnings
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 
-from physedit.contacts.footpoints import REQUIRED_POINT_NAMES, FootPoint, FootPoints, find_foot_points, point_positions
+from physedit.contacts.footpoints import (
+    REQUIRED_POINT_NAMES,
+    FootPoint,
+    FootPoints,
+    find_foot_points,
+    point_positions,
+)
 from physedit.contacts.ground import FootprintGround, Ground, PlaneGround, as_ground
 from physedit.contacts.phases import ContactPhases, Step, steps_and_phases
 from physedit.contacts.signals import ContactThresholds, point_contacts, smoothed
@@ -41,10 +47,14 @@ def detect_contacts(
         The contacts; ``ground`` in it is the given ground or the footprint estimate.
     """
     thresholds = thresholds or ContactThresholds()
-    foot_points = points if isinstance(points, FootPoints) else find_foot_points(motion.skeleton, points)
+    foot_points = (
+        points if isinstance(points, FootPoints) else find_foot_points(motion.skeleton, points)
+    )
     given = as_ground(ground)
     names = foot_points.names
-    positions, velocities = smoothed(point_positions(motion, names, foot_points), motion.fps, thresholds.smoothing_s)
+    positions, velocities = smoothed(
+        point_positions(motion, names, foot_points), motion.fps, thresholds.smoothing_s
+    )
     tracked = [names.index(name) for name in REQUIRED_POINT_NAMES]
     heights = positions[:, tracked, 2]
     if given is not None:
@@ -66,7 +76,9 @@ def detect_contacts(
     )
 
 
-def estimate_ground(positions: np.ndarray, names: tuple[str, ...], steps: tuple[Step, ...]) -> Ground:
+def estimate_ground(
+    positions: np.ndarray, names: tuple[str, ...], steps: tuple[Step, ...]
+) -> Ground:
     """The ground under the clip's footprints: per step, the planted level of the foot's lowest point.
 
     Args:

@@ -9,8 +9,8 @@ prefix (``Bip01``, ``Bip001``).
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -45,7 +45,9 @@ class FootPoint:
     def __post_init__(self) -> None:
         offset = np.asarray(self.offset, dtype=float)
         if offset.shape != (3,) or not np.all(np.isfinite(offset)):
-            raise ParameterError(f"foot point {self.name!r}: offset must be 3 finite numbers, got {self.offset!r}")
+            raise ParameterError(
+                f"foot point {self.name!r}: offset must be 3 finite numbers, got {self.offset!r}"
+            )
         object.__setattr__(self, "offset", tuple(float(v) for v in offset))
 
 
@@ -60,13 +62,20 @@ class Convention:
 
     def candidates(self, role: str, foot: str) -> tuple[str, ...]:
         side, s = ("Left", "L") if foot == "left" else ("Right", "R")
-        return tuple(n.format(Side=side, side=side.lower(), S=s, s=s.lower()) for n in getattr(self, role))
+        return tuple(
+            n.format(Side=side, side=side.lower(), S=s, s=s.lower()) for n in getattr(self, role)
+        )
 
 
 #: Tried in this order; the first convention that names heel and ball of both feet wins. SMPL comes
 #: before the others because its "L_Foot" is the toe joint, while "LeftFoot" elsewhere is the ankle.
 CONVENTIONS = (
-    Convention("3ds Max Biped", heel=("Bip01 {S} Foot",), ball=("Bip01 {S} Toe0",), toe=("Bip01 {S} Toe0Nub",)),
+    Convention(
+        "3ds Max Biped",
+        heel=("Bip01 {S} Foot",),
+        ball=("Bip01 {S} Toe0",),
+        toe=("Bip01 {S} Toe0Nub",),
+    ),
     Convention("SMPL", heel=("{S}_Ankle", "{side}_ankle"), ball=("{S}_Foot", "{side}_foot")),
     Convention(
         "CMU/cgspeed BVH, Mixamo",
@@ -101,7 +110,9 @@ class FootPoints:
     def __post_init__(self) -> None:
         missing = [name for name in REQUIRED_POINT_NAMES if name not in self.points]
         if missing:
-            raise ParameterError(f"foot points need {', '.join(REQUIRED_POINT_NAMES)}; missing {', '.join(missing)}")
+            raise ParameterError(
+                f"foot points need {', '.join(REQUIRED_POINT_NAMES)}; missing {', '.join(missing)}"
+            )
         object.__setattr__(self, "points", dict(self.points))
 
     def __getitem__(self, name: str) -> FootPoint:
@@ -144,7 +155,9 @@ def find_foot_points(
     overrides = dict(overrides or {})
     unknown = sorted(set(overrides) - set(FOOT_POINT_NAMES))
     if unknown:
-        raise ParameterError(f"unknown foot point {', '.join(map(repr, unknown))}; foot points are {', '.join(FOOT_POINT_NAMES)}")
+        raise ParameterError(
+            f"unknown foot point {', '.join(map(repr, unknown))}; foot points are {', '.join(FOOT_POINT_NAMES)}"
+        )
     points = {name: _as_point(name, value) for name, value in overrides.items()}
     for point in points.values():
         skeleton.index(point.joint)  # raises with the list of joints
@@ -154,7 +167,9 @@ def find_foot_points(
     for convention in CONVENTIONS:
         found = _match(skeleton, convention, by_normalized)
         if found is not None:
-            return FootPoints({**found, **points}, convention.name if found.keys() - points.keys() else "user")
+            return FootPoints(
+                {**found, **points}, convention.name if found.keys() - points.keys() else "user"
+            )
     if all(name in points for name in REQUIRED_POINT_NAMES):
         return FootPoints(points, "user")
     tried = "; ".join(
@@ -168,7 +183,9 @@ def find_foot_points(
     )
 
 
-def _match(skeleton: Skeleton, convention: Convention, by_normalized: dict[str, str]) -> dict[str, FootPoint] | None:
+def _match(
+    skeleton: Skeleton, convention: Convention, by_normalized: dict[str, str]
+) -> dict[str, FootPoint] | None:
     """The convention's points in this skeleton, or None when its heel or ball of a foot is missing."""
     found: dict[str, FootPoint] = {}
     for foot in FEET:
@@ -183,7 +200,9 @@ def _match(skeleton: Skeleton, convention: Convention, by_normalized: dict[str, 
         if toe_joint is not None:
             found[f"{foot}_toe"] = FootPoint(f"{foot}_toe", toe_joint)
         elif site is not None:
-            found[f"{foot}_toe"] = FootPoint(f"{foot}_toe", ball, tuple(skeleton.end_site_offsets[site]))
+            found[f"{foot}_toe"] = FootPoint(
+                f"{foot}_toe", ball, tuple(skeleton.end_site_offsets[site])
+            )
     return found
 
 

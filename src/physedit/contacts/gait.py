@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,7 +48,7 @@ def gait_cycles(contacts: ContactPhases) -> list[GaitCycle]:
     cycles = []
     for foot in FEET:
         starts = [s.first for s in contacts.steps_of(foot) if s.first > 0]
-        cycles.extend(GaitCycle(foot, a, b) for a, b in zip(starts[:-1], starts[1:]))
+        cycles.extend(GaitCycle(foot, a, b) for a, b in itertools.pairwise(starts))
     return sorted(cycles, key=lambda c: c.first)
 
 
@@ -66,9 +67,13 @@ def summarize(contacts: ContactPhases) -> GaitSummary:
     return GaitSummary(
         steps=len(contacts.steps),
         complete_steps=len(complete),
-        mean_stance_s=float(np.mean([(s.last - s.first + 1) / contacts.fps for s in complete])) if complete else np.nan,
+        mean_stance_s=float(np.mean([(s.last - s.first + 1) / contacts.fps for s in complete]))
+        if complete
+        else np.nan,
         mean_contact_speed_mps=float(speeds.mean()) if speeds.size else np.nan,
-        double_support_share=float(np.mean([cycle_double_support(contacts, c) for c in cycles])) if cycles else np.nan,
+        double_support_share=float(np.mean([cycle_double_support(contacts, c) for c in cycles]))
+        if cycles
+        else np.nan,
         flight_share=float(1.0 - down.mean()) if contacts.num_frames else np.nan,
         cycles=len(cycles),
     )

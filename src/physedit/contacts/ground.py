@@ -62,7 +62,9 @@ class FootprintGround:
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         levels = np.asarray(levels, dtype=float).reshape(-1)
         if xy.shape[0] == 0 or xy.shape[0] != levels.shape[0]:
-            raise ParameterError(f"footprint ground needs N >= 1 positions and N levels, got {xy.shape} and {levels.shape}")
+            raise ParameterError(
+                f"footprint ground needs N >= 1 positions and N levels, got {xy.shape} and {levels.shape}"
+            )
         self.xy, self.levels = xy, levels
         self._tree = cKDTree(xy)
 

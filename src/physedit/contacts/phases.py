@@ -67,7 +67,7 @@ class ContactPhases:
         foot_points: The foot points of the skeleton.
         point_names: The tracked points, the columns of the arrays below.
         contact: Shape (T, P) bool, point planted per frame.
-        heights_m: Shape (T, P), height above the point's floor track [m].
+        heights_m: Shape (T, P), height above the point's floor track [m]; NaN for a point that never rests.
         speeds_mps: Shape (T, P), smoothed speed [m/s].
         steps: Steps of both feet, by first frame.
         phases: Contact phases of both feet, by first frame.
@@ -100,7 +100,9 @@ class ContactPhases:
         try:
             return self.point_names.index(point)
         except ValueError:
-            raise ParameterError(f"no tracked point {point!r}; tracked points are {', '.join(self.point_names)}") from None
+            raise ParameterError(
+                f"no tracked point {point!r}; tracked points are {', '.join(self.point_names)}"
+            ) from None
 
     def in_contact(self, point: str) -> np.ndarray:
         """Shape (T,) bool: the point is planted."""
@@ -155,13 +157,17 @@ def steps_and_phases(
                     complete=first > 0 and last < frames - 1,
                 )
             )
-            phases.extend(_phases_of_step(foot, first, heel[first : last + 1], ball[first : last + 1]))
+            phases.extend(
+                _phases_of_step(foot, first, heel[first : last + 1], ball[first : last + 1])
+            )
     steps.sort(key=lambda s: (s.first, s.foot))
     phases.sort(key=lambda p: (p.first, p.foot))
     return tuple(steps), tuple(phases)
 
 
-def _phases_of_step(foot: str, first: int, heel: np.ndarray, ball: np.ndarray) -> list[ContactPhase]:
+def _phases_of_step(
+    foot: str, first: int, heel: np.ndarray, ball: np.ndarray
+) -> list[ContactPhase]:
     # State 1 heel only, 2 ball only, 3 flat; a closed gap (0) keeps the state before it.
     state = heel.astype(int) + 2 * ball.astype(int)
     filled = np.flatnonzero(state)
@@ -170,7 +176,10 @@ def _phases_of_step(foot: str, first: int, heel: np.ndarray, ball: np.ndarray) -
     changes = np.flatnonzero(np.diff(state)) + 1
     starts = np.concatenate(([0], changes))
     ends = np.concatenate((changes - 1, [len(state) - 1]))
-    return [ContactPhase(foot, kinds[int(state[a])], first + int(a), first + int(b)) for a, b in zip(starts, ends)]
+    return [
+        ContactPhase(foot, kinds[int(state[a])], first + int(a), first + int(b))
+        for a, b in zip(starts, ends)
+    ]
 
 
 def _first_or_none(frames: np.ndarray) -> int | None:

@@ -24,7 +24,9 @@ class Placement:
     def __post_init__(self) -> None:
         shift = np.asarray(self.translation, dtype=float)
         if shift.shape != (3,) or not np.all(np.isfinite(shift)) or not np.isfinite(self.yaw_rad):
-            raise ParameterError(f"placement needs a finite yaw and a 3-vector shift, got {self.yaw_rad!r}, {self.translation!r}")
+            raise ParameterError(
+                f"placement needs a finite yaw and a 3-vector shift, got {self.yaw_rad!r}, {self.translation!r}"
+            )
         object.__setattr__(self, "yaw_rad", float(self.yaw_rad))
         object.__setattr__(self, "translation", tuple(float(v) for v in shift))
 
@@ -35,7 +37,9 @@ class Placement:
 
     def apply_points(self, points: np.ndarray) -> np.ndarray:
         """Placed positions, shape (..., 3) in [m]."""
-        return rotations.rotate(self.rotation_wxyz, np.asarray(points, dtype=float)) + np.asarray(self.translation)
+        return rotations.rotate(self.rotation_wxyz, np.asarray(points, dtype=float)) + np.asarray(
+            self.translation
+        )
 
     def apply_vectors(self, vectors: np.ndarray) -> np.ndarray:
         """Turned directions (normals), shape (..., 3); the shift does not apply."""
@@ -49,11 +53,16 @@ class Placement:
         """The placed motion: root position and root rotation turned, root shifted."""
         root_rotations = motion.rotations_wxyz.copy()
         root_rotations[:, 0] = self.apply_orientations(root_rotations[:, 0])
-        return motion.with_arrays(root_translation=self.apply_points(motion.root_translation), rotations_wxyz=root_rotations)
+        return motion.with_arrays(
+            root_translation=self.apply_points(motion.root_translation),
+            rotations_wxyz=root_rotations,
+        )
 
-    def then(self, other: "Placement") -> "Placement":
+    def then(self, other: Placement) -> Placement:
         """This placement followed by ``other``."""
-        return Placement(self.yaw_rad + other.yaw_rad, tuple(other.apply_points(np.asarray(self.translation))))
+        return Placement(
+            self.yaw_rad + other.yaw_rad, tuple(other.apply_points(np.asarray(self.translation)))
+        )
 
 
 def place_along_x(motion: Motion) -> Placement:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -55,7 +56,9 @@ class ContactThresholds:
         return int(np.ceil(seconds * fps - 1e-9))
 
 
-def smoothed(positions: np.ndarray, fps: float, smoothing_s: float) -> tuple[np.ndarray, np.ndarray]:
+def smoothed(
+    positions: np.ndarray, fps: float, smoothing_s: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Savitzky-Golay (quadratic) smoothed positions and velocities.
 
     Args:
@@ -67,7 +70,7 @@ def smoothed(positions: np.ndarray, fps: float, smoothing_s: float) -> tuple[np.
         Positions (T, P, 3) in [m] and velocities (T, P, 3) in [m/s].
     """
     frames = positions.shape[0]
-    window = max(3, 2 * int(round(smoothing_s * fps / 2)) + 1)
+    window = max(3, 2 * round(smoothing_s * fps / 2) + 1)
     window = min(window, frames if frames % 2 else frames - 1)
     if window < 3:
         velocity = np.gradient(positions, axis=0) * fps if frames > 1 else np.zeros_like(positions)
@@ -77,14 +80,16 @@ def smoothed(positions: np.ndarray, fps: float, smoothing_s: float) -> tuple[np.
     return smooth, velocity
 
 
-def floor_track(heights: np.ndarray, slow: np.ndarray, fps: float, thresholds: ContactThresholds) -> np.ndarray:
+def floor_track(
+    heights: np.ndarray, slow: np.ndarray, fps: float, thresholds: ContactThresholds
+) -> np.ndarray:
     """The level of the foothold under each frame, from the point's own rests.
 
     A rest is a stretch of slow frames (gaps under min_gap_s closed) lasting at least min_contact_s;
     its level is the rest_percentile of its heights, so a slow approach, roll or lift measures above
     the foothold it belongs to. Between rests the floor is the higher of the levels of the rests
     before and after. Every foothold has a level of its own: a raised one visited once is found,
-    a floor that tilts or drifts is followed. NaN before the first and after the last rest.
+    a floor that tilts or drifts is followed. NaN for a point that never rests.
 
     Args:
         heights: Shape (T, P) in [m].
@@ -92,19 +97,29 @@ def floor_track(heights: np.ndarray, slow: np.ndarray, fps: float, thresholds: C
         fps: Frame rate [1/s].
         thresholds: For min_gap_s, min_contact_s and rest_percentile.
     """
-    gap, shortest = thresholds.frames(thresholds.min_gap_s, fps), thresholds.frames(thresholds.min_contact_s, fps)
+    gap, shortest = (
+        thresholds.frames(thresholds.min_gap_s, fps),
+        thresholds.frames(thresholds.min_contact_s, fps),
+    )
     frames = np.arange(heights.shape[0])
     floor = np.full(heights.shape, np.nan)
     for column in range(heights.shape[1]):
         rests = runs(drop_short(close_gaps(slow[:, column], gap), shortest))
         if not rests:
             continue
-        levels = np.array([np.percentile(heights[a : b + 1, column], thresholds.rest_percentile) for a, b in rests])
+        levels = np.array(
+            [
+                np.percentile(heights[a : b + 1, column], thresholds.rest_percentile)
+                for a, b in rests
+            ]
+        )
         firsts, lasts = np.array(rests).T
         before = np.searchsorted(lasts, frames, side="right") - 1  # last rest ending at or before t
         after = np.searchsorted(firsts, frames, side="left")  # first rest starting at or after t
         previous = np.where(before >= 0, levels[np.clip(before, 0, None)], np.nan)
-        following = np.where(after < len(rests), levels[np.clip(after, None, len(rests) - 1)], np.nan)
+        following = np.where(
+            after < len(rests), levels[np.clip(after, None, len(rests) - 1)], np.nan
+        )
         floor[:, column] = np.fmax(previous, following)
         for (a, b), level in zip(rests, levels):
             floor[a : b + 1, column] = level
@@ -131,7 +146,7 @@ def close_gaps(mask: np.ndarray, max_frames: int) -> np.ndarray:
     """Fill False runs shorter than ``max_frames`` that have True on both sides; (T,) bool."""
     out = np.asarray(mask, dtype=bool).copy()
     spans = runs(out)
-    for (_, end), (start, _) in zip(spans[:-1], spans[1:]):
+    for (_, end), (start, _) in itertools.pairwise(spans):
         if start - end - 1 < max_frames:
             out[end + 1 : start] = True
     return out
@@ -146,9 +161,12 @@ def drop_short(mask: np.ndarray, min_frames: int) -> np.ndarray:
     return out
 
 
-def clean(mask: np.ndarray, fps: float, thresholds: ContactThresholds) -> np.ndarray:
+def min_durations(mask: np.ndarray, fps: float, thresholds: ContactThresholds) -> np.ndarray:
     """Close short gaps, then drop short contacts, column by column of a (T, P) bool array."""
-    gap, shortest = thresholds.frames(thresholds.min_gap_s, fps), thresholds.frames(thresholds.min_contact_s, fps)
+    gap, shortest = (
+        thresholds.frames(thresholds.min_gap_s, fps),
+        thresholds.frames(thresholds.min_contact_s, fps),
+    )
     out = np.empty_like(mask, dtype=bool)
     for column in range(mask.shape[1]):
         out[:, column] = drop_short(close_gaps(mask[:, column], gap), shortest)
@@ -161,10 +179,10 @@ def point_contacts(
     """Contact per frame and point from heights above the ground [m] and speeds [m/s], shapes (T, P).
 
     Returns:
-        (contact (T, P) bool, heights above the floor track (T, P) [m], NaN outside the rests' reach).
+        (contact (T, P) bool, heights above the floor track (T, P) [m], NaN for a point that never rests).
     """
     slow = speeds < thresholds.speed_on_mps
     above_floor = heights - floor_track(heights, slow, fps, thresholds)
     enter = (above_floor < thresholds.height_on_m) & (speeds < thresholds.speed_on_mps)
     stay = (above_floor <= thresholds.height_off_m) & (speeds <= thresholds.speed_off_mps)
-    return clean(hysteresis(enter, stay), fps, thresholds), above_floor
+    return min_durations(hysteresis(enter, stay), fps, thresholds), above_floor

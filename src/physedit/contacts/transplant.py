@@ -47,7 +47,9 @@ class TransplantResult:
     root_offset_m: np.ndarray
 
 
-def constraints_from_contacts(motion: Motion, contacts: ContactPhases, orientation: bool = False) -> ConstraintSet:
+def constraints_from_contacts(
+    motion: Motion, contacts: ContactPhases, orientation: bool = False
+) -> ConstraintSet:
     """One constraint per contact phase and planted point, at the point's place in the original clip.
 
     A point's target is the median of its positions over its contact frames in the step, shared by
@@ -67,7 +69,9 @@ def constraints_from_contacts(motion: Motion, contacts: ContactPhases, orientati
         step = next(s for s in contacts.steps_of(phase.foot) if s.first <= phase.first <= s.last)
         for point in phase.points:
             column = names.index(point)
-            planted = np.flatnonzero(contacts.contact[step.first : step.last + 1, column]) + step.first
+            planted = (
+                np.flatnonzero(contacts.contact[step.first : step.last + 1, column]) + step.first
+            )
             target = np.median(positions[planted, column], axis=0)
             joint = contacts.foot_points[point].joint
             held = None
@@ -86,7 +90,10 @@ def _alignment(from_vectors: np.ndarray, to_vectors: np.ndarray) -> np.ndarray:
 
 
 def transplant_constraints(
-    constraints: ConstraintSet, terrain: Ground, source_ground: Ground, placement: Placement | None = None
+    constraints: ConstraintSet,
+    terrain: Ground,
+    source_ground: Ground,
+    placement: Placement | None = None,
 ) -> ConstraintSet:
     """Constraints moved onto ``terrain``.
 
@@ -104,25 +111,34 @@ def transplant_constraints(
         return constraints.with_constraints((), placement)
     targets = constraints.targets()
     clearance = targets[:, 2] - source_ground.height_at(targets[:, :2])
-    placed = placement.apply_points(targets) if placement else targets.copy()
+    placed = placement.apply_points(targets) if placement is not None else targets.copy()
     placed[:, 2] = terrain.height_at(placed[:, :2]) + clearance
     if not np.all(np.isfinite(placed)):
-        raise ParameterError("some targets fall outside the terrain; place the clip on it first (place=True)")
+        raise ParameterError(
+            "some targets fall outside the terrain; place the clip on it first (place=True)"
+        )
     out = []
     for index, c in enumerate(constraints):
         held = c.orientation_wxyz
         if held is not None:
             up = source_ground.normal_at(targets[index, :2])
-            if placement:
+            if placement is not None:
                 up, held = placement.apply_vectors(up), placement.apply_orientations(held)
             held = rotations.multiply(_alignment(up, terrain.normal_at(placed[index, :2])), held)
         out.append(c.with_target(placed[index], held))
-    combined = constraints.placement.then(placement) if constraints.placement and placement else (placement or constraints.placement)
+    combined = placement
+    if constraints.placement is not None:
+        combined = (
+            constraints.placement if placement is None else constraints.placement.then(placement)
+        )
     return constraints.with_constraints(out, combined)
 
 
 def root_height_offset(
-    source: ConstraintSet, moved: ConstraintSet, num_frames: int, smoothing_s: float = ROOT_SMOOTHING_S
+    source: ConstraintSet,
+    moved: ConstraintSet,
+    num_frames: int,
+    smoothing_s: float = ROOT_SMOOTHING_S,
 ) -> np.ndarray:
     """The vertical root offset that carries the clip over the terrain under its stance feet.
 
@@ -141,8 +157,12 @@ def root_height_offset(
     """
     if smoothing_s < 0:
         raise ParameterError(f"smoothing_s must be >= 0, got {smoothing_s}")
-    if len(source) != len(moved) or any((a.point, a.first) != (b.point, b.first) for a, b in zip(source, moved)):
-        raise ParameterError("root_height_offset needs the source constraints and the same constraints moved")
+    if len(source) != len(moved) or any(
+        (a.point, a.first) != (b.point, b.first) for a, b in zip(source, moved)
+    ):
+        raise ParameterError(
+            "root_height_offset needs the source constraints and the same constraints moved"
+        )
     sums, counts = np.zeros((len(FEET), num_frames)), np.zeros((len(FEET), num_frames))
     for before, after in zip(source, moved):
         if before.point in FOOT_POINT_NAMES:
@@ -156,7 +176,11 @@ def root_height_offset(
     offset = (per_foot * down).sum(axis=0) / np.maximum(down.sum(axis=0), 1)
     known = np.flatnonzero(down.any(axis=0))
     offset = np.interp(np.arange(num_frames), known, offset[known])
-    return gaussian_filter1d(offset, smoothing_s * source.fps, mode="nearest") if smoothing_s > 0 else offset
+    return (
+        gaussian_filter1d(offset, smoothing_s * source.fps, mode="nearest")
+        if smoothing_s > 0
+        else offset
+    )
 
 
 def transplant(
@@ -179,10 +203,15 @@ def transplant(
         root_smoothing_s: Low-pass of the vertical root offset [s].
     """
     source = constraints_from_contacts(motion, contacts, orientation)
-    placement = place_along_x(motion) if place is True else (place or None)
-    placed = placement.apply(motion) if placement else motion
+    if isinstance(place, Placement):
+        placement = place
+    else:
+        placement = place_along_x(motion) if place else None
+    placed = placement.apply(motion) if placement is not None else motion
     targets = transplant_constraints(source, terrain, contacts.ground, placement)
     offset = root_height_offset(source, targets, motion.num_frames, root_smoothing_s)
     root = placed.root_translation.copy()
     root[:, 2] += offset
-    return TransplantResult(placed.with_arrays(root_translation=root), targets, source, placement, offset)
+    return TransplantResult(
+        placed.with_arrays(root_translation=root), targets, source, placement, offset
+    )
