@@ -24,6 +24,10 @@ from physedit import ParameterError, PhyseditWarning, read_bvh, world_poses
 from physedit.motion import rotations
 from physedit.motion.units import UNITS
 
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore", PendingDeprecationWarning)  # bvhio's own "import glm"
+    import bvhio
+
 DATA = Path(__file__).parent / "data"
 CM = UNITS["cm"]
 POS_ROT = ("Xposition", "Yposition", "Zposition", "Zrotation", "Yrotation", "Xrotation")
@@ -417,7 +421,6 @@ def test_07_12_glitch_frame_is_skipped_and_capture_starts_at_file_frame_2():
 def test_joint_positions_match_bvhio(clip):
     # bvhio (float32 glm maths) is an independent parser and FK; compare some frames of the
     # raw file (T-pose kept, so frame numbers agree), converting its Y-up file units ourselves.
-    bvhio = pytest.importorskip("bvhio")
     root = bvhio.readAsHierarchy(str(DATA / clip))
     motion = _read_quiet(DATA / clip, keep_tpose=True)  # 07_12 still loses its glitch, file frame 1
     ours = world_poses(motion).positions
@@ -434,7 +437,6 @@ def test_joint_positions_match_bvhio(clip):
 
 
 def test_synthetic_mixed_orders_match_bvhio(tmp_path):
-    bvhio = pytest.importorskip("bvhio")
     rows = random_rows(MIXED, 5, seed=8)
     path = write_sample(tmp_path, "mixed.bvh", bvh_text(MIXED, MIXED_SITES, rows))
     motion = read_bvh(path)
