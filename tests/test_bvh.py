@@ -409,8 +409,9 @@ def test_07_12_glitch_frame_is_skipped_and_capture_starts_at_file_frame_2():
     with pytest.warns(PhyseditWarning, match=r"frame\(s\) 0, 1: .*all-zero glitch frame"):
         motion = read_bvh(DATA / "07_12-brisk_walk.bvh")
     assert [d.file_frame for d in motion.dropped_frames] == [0, 1]
-    row = (DATA / "07_12-brisk_walk.bvh").read_text().splitlines()
-    first = row[[i for i, line in enumerate(row) if line.startswith("Frame Time")][0] + 3].split()
+    lines = (DATA / "07_12-brisk_walk.bvh").read_text().splitlines()
+    frame_time_line = next(i for i, line in enumerate(lines) if line.startswith("Frame Time"))
+    first = lines[frame_time_line + 3].split()  # file frame 2
     file_root = np.array(first[:3], dtype=float) * UNITS["cmu"]
     np.testing.assert_allclose(
         motion.root_translation[0], [file_root[0], -file_root[2], file_root[1]], atol=1e-12
