@@ -15,12 +15,20 @@ from physedit.terrain.surface import UPWARD_NZ
 
 #: Largest number of (point, cell) pairs held at once; bounds memory for points far from the surface.
 PAIR_BUDGET = 2_000_000
+#: Smallest grid cell [m]: about the search radius of a point a few centimetres off the ground, so
+#: slivers (thin rows of a block field) do not multiply the cells each query visits.
+MIN_CELL_M = 0.05
 
 
-def _box_distance(points: np.ndarray, box_min: np.ndarray, box_max: np.ndarray) -> np.ndarray:
-    """Distance from points (N, 3) to axis-aligned boxes (N, 3) [m] (0 inside)."""
-    gap = np.maximum(np.maximum(box_min - points, points - box_max), 0.0)
-    return np.sqrt(np.einsum("ij,ij->i", gap, gap))
+def _gap(value: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """Distance from values to intervals [low, high] along one axis (0 inside)."""
+    return np.maximum(np.maximum(low - value, value - high), 0.0)
+
+
+def _box_distance_squared(points: np.ndarray, box_min: np.ndarray, box_max: np.ndarray) -> np.ndarray:
+    """Squared distance from points (N, 3) to axis-aligned boxes (N, 3) [m2] (0 inside)."""
+    gap = _gap(points, box_min, box_max)
+    return np.einsum("ij,ij->i", gap, gap)
 
 
 class NearSurface:
@@ -35,7 +43,7 @@ class NearSurface:
         self.triangles = triangles[keep]
         self.box_min = self.triangles.min(axis=1)
         self.box_max = self.triangles.max(axis=1)
-        self.grid = FaceGrid.build(self.triangles[:, :, :2])
+        self.grid = FaceGrid.build(self.triangles[:, :, :2], min_cell=MIN_CELL_M)
         zmin = np.r_[self.box_min[self.grid.faces, 2], np.inf]
         zmax = np.r_[self.box_max[self.grid.faces, 2], -np.inf]
         first = self.grid.starts[:-1]
@@ -45,26 +53,34 @@ class NearSurface:
 
     def distance(self, points: np.ndarray, bound: np.ndarray) -> np.ndarray:
         """Exact distance [m] from points (N, 3) to the faces, given upper bounds (N,) [m]."""
-        reach = np.ceil(2 * bound[:, None] / self.grid.cell + 2).prod(axis=1)
-        reached = np.cumsum(reach)
+        # No face lies above the highest vertex, so a point higher up can only find faces closer than
+        # ``bound`` within a horizontal radius sqrt(bound^2 - height above it^2); likewise below.
+        clearance = np.maximum(np.maximum(points[:, 2] - self.box_max[:, 2].max(), self.box_min[:, 2].min() - points[:, 2]), 0)
+        radius = np.sqrt(np.maximum(bound**2 - clearance**2, 0.0))
+        cells = np.ceil(2 * radius[:, None] / self.grid.cell + 2).prod(axis=1)
+        reached = np.cumsum(cells)
         result = np.empty(len(points))
         start = 0
         while start < len(points):
             done = reached[start - 1] if start else 0.0
             end = max(start + 1, int(np.searchsorted(reached, done + PAIR_BUDGET, side="right")))
-            result[start:end] = self._distance_chunk(points[start:end], bound[start:end])
+            result[start:end] = self._distance_chunk(points[start:end], bound[start:end], radius[start:end])
             start = end
         return result
 
-    def _distance_chunk(self, points: np.ndarray, bound: np.ndarray) -> np.ndarray:
-        xy = points[:, :2]
-        owner, cell = self.grid.cells_in_boxes(xy - bound[:, None], xy + bound[:, None])
-        lower, upper = self.grid.cell_bounds(cell)
-        box_min = np.column_stack([lower, self.cell_zmin[cell]])
-        box_max = np.column_stack([upper, self.cell_zmax[cell]])
-        near = _box_distance(points[owner], box_min, box_max) < bound[owner]
-        owner, face = self.grid.faces_of_cells(owner[near], cell[near])
-        near = _box_distance(points[owner], self.box_min[face], self.box_max[face]) < bound[owner]
+    def _distance_chunk(self, points: np.ndarray, bound: np.ndarray, radius: np.ndarray) -> np.ndarray:
+        grid = self.grid
+        owner, ix, iy = grid.cells_in_boxes(points[:, :2] - radius[:, None], points[:, :2] + radius[:, None])
+        cell = ix * grid.shape[1] + iy
+        p = points[owner]
+        low_x, low_y = grid.origin[0] + ix * grid.cell[0], grid.origin[1] + iy * grid.cell[1]
+        gap_x = _gap(p[:, 0], low_x, low_x + grid.cell[0])
+        gap_y = _gap(p[:, 1], low_y, low_y + grid.cell[1])
+        gap_z = _gap(p[:, 2], self.cell_zmin[cell], self.cell_zmax[cell])  # empty cells: infinite
+        limit = bound[owner] ** 2
+        near = gap_x**2 + gap_y**2 + gap_z**2 < limit
+        owner, face = grid.faces_of_cells(owner[near], cell[near])
+        near = _box_distance_squared(points[owner], self.box_min[face], self.box_max[face]) < bound[owner] ** 2
         owner, face = owner[near], face[near]
         result = bound.copy()
         if owner.size:

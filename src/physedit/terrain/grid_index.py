@@ -16,7 +16,7 @@ MAX_CELLS = 4_000_000
 #: Fewest cells per axis, so a mesh of a few large faces still gets few candidates per cell.
 MIN_CELLS = 64
 #: Positions within this many cells of a cell line count as on it when faces are binned.
-SNAP = 1e-9
+SNAP = 1e-4
 
 
 def expand_ranges(starts: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -69,8 +69,8 @@ class FaceGrid:
     faces: np.ndarray
 
     @classmethod
-    def build(cls, triangles_xy: np.ndarray) -> FaceGrid:
-        """Bin faces given their xy projections, shape (F, 3, 2) [m].
+    def build(cls, triangles_xy: np.ndarray, min_cell: float = 0.0) -> FaceGrid:
+        """Bin faces given their xy projections, shape (F, 3, 2) [m], in cells of at least ``min_cell`` [m].
 
         The cell size is the median face extent per axis (about two candidates per point on a regular
         grid mesh), at least MIN_CELLS cells per axis for meshes of a few large faces, enlarged where
@@ -80,8 +80,9 @@ class FaceGrid:
         lo, hi = box_min.min(axis=0), box_max.max(axis=0)
         span = np.maximum(hi - lo, 1e-9)
         cell = np.median(box_max - box_min, axis=0)
-        cell = np.where(cell > span * 1e-6, cell, span / 1000.0)
-        counts = np.maximum(np.ceil(span / np.minimum(cell, span / MIN_CELLS) - SNAP), 1)
+        cell = np.maximum(np.where(cell > span * 1e-6, cell, span / 1000.0), min_cell)
+        # Up to 1 % short of a whole number of cells rounds down: float32 grid meshes stay aligned.
+        counts = np.maximum(np.ceil(span / np.minimum(cell, span / MIN_CELLS) - 0.01), 1)
         if counts.prod() > MAX_CELLS:
             counts = np.maximum(np.floor(counts / np.sqrt(counts.prod() / MAX_CELLS)), 1)
         counts = counts.astype(np.int64)
@@ -131,25 +132,18 @@ class FaceGrid:
         slot_owner, slot = expand_ranges(self.starts[cell_id], self.starts[cell_id + 1] - self.starts[cell_id])
         return point[slot_owner], self.faces[slot]
 
-    def cells_in_boxes(self, box_min: np.ndarray, box_max: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Cells overlapping each query box, shapes (N, 2) [m]. Returns (owner, cell id), sorted by owner."""
+    def cells_in_boxes(self, box_min: np.ndarray, box_max: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Cells overlapping each query box, shapes (N, 2) [m]. Returns (owner, ix, iy), sorted by owner."""
         top = np.array(self.shape) - 1
         first = np.clip(np.floor((box_min - self.origin) / self.cell), 0, top).astype(np.int64)
         last = np.clip(np.floor((box_max - self.origin) / self.cell), -1, top).astype(np.int64)
         outside = np.any(box_max < self.origin, axis=1) | np.any(box_min > self.origin + self.cell * np.array(self.shape), axis=1)
         n = np.where(outside[:, None], 0, np.maximum(last - first + 1, 0))
         owner, k = expand_ranges(np.zeros(len(box_min), dtype=np.int64), n[:, 0] * n[:, 1])
-        ix = first[owner, 0] + k // np.maximum(n[owner, 1], 1)
-        iy = first[owner, 1] + k % np.maximum(n[owner, 1], 1)
-        return owner, ix * self.shape[1] + iy
+        rows = np.maximum(n[owner, 1], 1)
+        return owner, first[owner, 0] + k // rows, first[owner, 1] + k % rows
 
     def faces_of_cells(self, owner: np.ndarray, cell_id: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Expand (owner, cell id) pairs into (owner, face) pairs, keeping the owner order."""
         slot_owner, slot = expand_ranges(self.starts[cell_id], self.starts[cell_id + 1] - self.starts[cell_id])
         return owner[slot_owner], self.faces[slot]
-
-    def cell_bounds(self, cell_id: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The xy rectangle of each cell: (lower corner, upper corner), shapes (N, 2) [m]."""
-        index = np.stack([cell_id // self.shape[1], cell_id % self.shape[1]], axis=-1)
-        lower = self.origin + index * self.cell
-        return lower, lower + self.cell

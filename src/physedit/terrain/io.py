@@ -7,13 +7,13 @@ text. Loading concatenates every mesh a file holds (a GLB scene, several OBJ obj
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
 from physedit.errors import InputFileError, ParameterError
+from physedit.motion.atomic import open_temporary
 from physedit.terrain.terrain import Terrain
 
 #: Metres per file unit.
@@ -81,15 +81,12 @@ def save_terrain(terrain: Terrain, path: str | os.PathLike) -> Path:
         raise ParameterError(f"refusing to overwrite the terrain's own input file {path}")
     payload = terrain.mesh.export(file_type=suffix)
     data = payload.encode() if isinstance(payload, str) else payload
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    temporary, handle = open_temporary(path)
     try:
         with os.fdopen(handle, "wb") as stream:
             stream.write(data)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)  # mkstemp makes the file private; give it the usual mode
         os.replace(temporary, path)
     except BaseException:
-        Path(temporary).unlink(missing_ok=True)
+        temporary.unlink(missing_ok=True)
         raise
     return path
