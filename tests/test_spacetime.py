@@ -150,6 +150,31 @@ def test_constraint_jacobians_match_central_differences(walk):
         np.testing.assert_allclose(clearance @ direction, numeric, atol=1e-7 * np.abs(numeric).max())
 
 
+def test_block_assembled_normal_matrix_and_products_match_the_sparse_jacobian(walk):
+    motion = walk[:45]
+    points = _foot_points(motion.skeleton)
+    rng = np.random.default_rng(8)
+    frames = np.sort(rng.integers(0, motion.num_frames, 25))
+    which = rng.integers(0, len(points), 25)
+    samples = _samples([points.names[w] for w in which], points.joints[which], points.offsets[which], frames,
+                       rng.normal(size=(25, 3)))
+    for spacing, smoothness in ((1.0, 0.01), (2.5, 0.0)):
+        problem = SpacetimeProblem(motion, samples, points, WavySurface(), knot_spacing=spacing, smoothness_s=smoothness)
+        state = problem.evaluate(rng.normal(scale=0.05, size=problem.num_unknowns))
+        row_frames, rows = problem.equality_rows(state)
+        jacobian = problem.jacobian(row_frames, rows).toarray()
+        system = problem.system
+        hessian = np.kron(system.gram.toarray(), np.diag(problem.dof_weights))
+        np.testing.assert_allclose(system.normal_matrix(row_frames, rows, 7.0).toarray(),
+                                   hessian + 7.0 * jacobian.T @ jacobian, atol=1e-9)
+        x, values = rng.normal(size=problem.num_unknowns), rng.normal(size=len(rows))
+        np.testing.assert_allclose(system.times(row_frames, rows, x), jacobian @ x, atol=1e-12)
+        np.testing.assert_allclose(system.transpose_times(row_frames, rows, values), jacobian.T @ values, atol=1e-12)
+        if smoothness == 0.0:  # then g is half the weighted squared change summed over frames (and a 1e-9 ridge)
+            change = problem.curves(x)
+            np.testing.assert_allclose(problem.objective(x), 0.5 * np.sum(problem.dof_weights * change**2), rtol=1e-6)
+
+
 def test_static_joints_are_left_out_and_unknown_options_raise(walk):
     problem = SpacetimeProblem(walk[:40], ConstraintSamples.empty(), _foot_points(walk.skeleton), WavySurface())
     names = {walk.skeleton.joint_names[j] for j in problem.edited_joints}

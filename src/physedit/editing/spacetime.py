@@ -26,12 +26,12 @@ from dataclasses import dataclass, fields
 from typing import Mapping
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from physedit.editing.result import EditReport, EditResult
 from physedit.editing.samples import EditProblem, PointSet
 from physedit.editing.spacetime_problem import Evaluation, SpacetimeProblem
+from physedit.editing.spacetime_system import SplineSystem
 from physedit.errors import ParameterError
 from physedit.motion.motion import Motion
 from physedit.motion.skeleton import Skeleton
@@ -56,7 +56,7 @@ class SQPSettings:
     max_iterations: int = 30
     tolerance_m: float = 1e-4
     step_tolerance: float = 1e-5
-    objective_tolerance: float = 1e-4
+    objective_tolerance: float = 1e-3
     regularization: float = 1e-6
 
     def __post_init__(self) -> None:
@@ -105,19 +105,21 @@ def violation(state: Evaluation) -> float:
     return max(worst_equality, worst_clearance)
 
 
-def _step(hessian: sp.csc_matrix, rows: sp.csr_matrix, x: np.ndarray, f: np.ndarray, multipliers: np.ndarray,
-          delta: float) -> tuple[np.ndarray, np.ndarray]:
-    """Step dx and new multipliers nu of the regularised KKT system, by its normal equations.
+def _step(system: SplineSystem, frames: np.ndarray, rows: np.ndarray, x: np.ndarray, f: np.ndarray,
+          multipliers: np.ndarray, delta: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Step dx, new multipliers nu and the merit's slope along dx, from the regularised KKT system.
 
     Eliminating nu = multipliers + (f + A dx) / delta leaves the symmetric positive definite
     (S + A^T A / delta) dx = -(S x + A^T (multipliers + f / delta)): measured 4x faster to factorise
     than the indefinite KKT matrix (0.18 s against 0.78 s for 343 frames at 1-frame knots).
     """
-    normal = (hessian + (rows.T @ rows) / delta).tocsc()
     pull = multipliers + f / delta
-    factor = spla.splu(normal, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
-    dx = factor.solve(-(hessian @ x + rows.T @ pull))
-    return dx, pull + (rows @ dx) / delta
+    gradient = system.hessian_times(x)
+    normal = system.normal_matrix(frames, rows, 1.0 / delta)
+    factor = spla.splu(normal, permc_spec="COLAMD", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+    dx = factor.solve(-(gradient + system.transpose_times(frames, rows, pull)))
+    change = system.times(frames, rows, dx)
+    return dx, pull + change / delta, float(gradient @ dx) + float(pull @ change)
 
 
 class _Merit:
@@ -169,15 +171,16 @@ def sqp(problem: SpacetimeProblem, x0: np.ndarray, settings: SQPSettings = SQPSe
             break
         working |= state.clearance < 0.0
         frames, points = np.nonzero(working)
-        rows = sp.vstack(
-            [problem.equality_jacobian(state), problem.clearance_jacobian(state, frames, points)], format="csr"
-        )
+        equality_frames, equality_rows = problem.equality_rows(state)
+        clearance_frames, clearance_rows = problem.clearance_rows(state, frames, points)
         multipliers = np.concatenate([equality_multipliers, clearance_multipliers[frames, points]])
         merit = _Merit(problem, frames, points, multipliers, delta)
-        f = merit.rows(state)
-        gradient = problem.hessian @ x
-        dx, nu = _step(problem.hessian, rows, x, f, multipliers, delta)
-        slope = float(gradient @ dx) + float((multipliers + f / delta) @ (rows @ dx))
+        dx, nu, slope = _step(
+            problem.system,
+            np.concatenate([equality_frames, clearance_frames]),
+            np.concatenate([equality_rows, clearance_rows]),
+            x, merit.rows(state), multipliers, delta,
+        )
         x, state, alpha = _line_search(problem, merit, x, state, dx, slope)
         steps.append(alpha)
         if alpha == 0.0:

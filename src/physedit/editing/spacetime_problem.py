@@ -29,6 +29,7 @@ from physedit.editing.bspline import UniformCubicBSpline
 from physedit.editing.displacement import apply_displacement
 from physedit.editing.jacobian import ancestors, num_coordinates, point_jacobians, right_jacobian
 from physedit.editing.samples import ConstraintSamples, PointSet
+from physedit.editing.spacetime_system import SplineSystem
 from physedit.errors import ParameterError
 from physedit.motion import rotations
 from physedit.motion.kinematics import WorldPoses, world_poses
@@ -136,7 +137,10 @@ class SpacetimeProblem:
         frames = np.arange(motion.num_frames)
         self._span = np.clip(np.floor(frames / self.spline.spacing).astype(int), 0, self.spline.num_controls - 4)
         self._span_weights = np.asarray(self._basis[frames[:, None], self._span[:, None] + np.arange(4)].todense())
-        self.hessian = self._hessian(smoothness_s)
+        self.system = SplineSystem(
+            self._span, self._span_weights, self.spline.num_controls, self._gram(smoothness_s),
+            self.dof_weights, self._coupled_dofs(),
+        )
         self.skip = self._skipped_pairs()
 
     def _edited_joints(self, requested: np.ndarray | None) -> np.ndarray:
@@ -148,13 +152,30 @@ class SpacetimeProblem:
         chain = {k for joint in carriers for k in ancestors(self.motion.skeleton, int(joint))}
         return np.array(sorted(chain - set(static_joints(self.motion).tolist())), dtype=int)
 
-    def _hessian(self, smoothness_s: float) -> sp.csc_matrix:
+    def _gram(self, smoothness_s: float) -> sp.csr_matrix:
+        """The control-point factor of S = kron(gram, diag(W))."""
         gram = self._basis.T @ self._basis
         h = self.spline.spacing
         if smoothness_s > 0:
             gram = gram + (smoothness_s * self.motion.fps / h) ** 4 * h * self.spline.roughness()
-        gram = gram + 1e-9 * gram.diagonal().mean() * sp.identity(self.spline.num_controls)
-        return sp.kron(gram, sp.diags(self.dof_weights)).tocsc()
+        return sp.csr_matrix(gram + 1e-9 * gram.diagonal().mean() * sp.identity(self.spline.num_controls))
+
+    def _coupled_dofs(self) -> np.ndarray:
+        """(D, D) bool: DoF pairs that both move one constrained point (the rest of J^T J is zero)."""
+        carriers = set(self.samples.joints.tolist())
+        if self.clearance_points is not None:
+            carriers |= set(self.clearance_points.joints.tolist())
+        position = {int(c): i for i, c in enumerate(self.dof_columns)}
+        coupled = np.zeros((self.num_dofs, self.num_dofs), dtype=bool)
+        for joint in carriers:
+            chain = [0, 1, 2] + [
+                position[3 + 3 * k + axis]
+                for k in ancestors(self.motion.skeleton, joint)
+                for axis in range(3)
+                if 3 + 3 * k + axis in position
+            ]
+            coupled[np.ix_(chain, chain)] = True
+        return coupled
 
     def _skipped_pairs(self) -> np.ndarray:
         """(T, P) pairs whose point a sample of the same name holds at that frame."""
@@ -183,7 +204,7 @@ class SpacetimeProblem:
         return coords[:, :3], coords[:, 3:].reshape(self.motion.num_frames, -1, 3)
 
     def objective(self, x: np.ndarray) -> float:
-        return 0.5 * float(x @ (self.hessian @ x))
+        return 0.5 * float(x @ self.system.hessian_times(x))
 
     def fit_root_offset(self, root_offset: np.ndarray) -> np.ndarray:
         """Unknowns whose root curve fits a root offset (T, 3) in [m] and whose joints stay put."""
@@ -216,14 +237,15 @@ class SpacetimeProblem:
 
     # --- first derivatives ---
 
-    def equality_jacobian(self, state: Evaluation) -> sp.csr_matrix:
-        """Sparse (m, N) Jacobian of the equality rows with respect to the unknowns."""
+    def equality_rows(self, state: Evaluation) -> tuple[np.ndarray, np.ndarray]:
+        """Frames (m,) and per-frame Jacobian rows (m, D) of the equality rows, in their order."""
         s = self.samples
         rows = np.zeros((len(s), 3, self.num_dofs))
         keys = np.concatenate([s.joints[:, None].astype(float), s.offsets], axis=1)
         _, group = np.unique(keys, axis=0, return_inverse=True)
+        group = group.reshape(-1)
         for g in range(group.max(initial=-1) + 1):
-            pick = np.flatnonzero(group.reshape(-1) == g)
+            pick = np.flatnonzero(group == g)
             _, rows[pick] = self._point_block(state, int(s.joints[pick[0]]), s.offsets[pick[0]], s.frames[pick])
         frames = np.repeat(s.frames, 3)
         rows = rows.reshape(-1, self.num_dofs)
@@ -233,10 +255,10 @@ class SpacetimeProblem:
             rows = np.concatenate(
                 [rows, self._orientation_rows(state, s.joints[picked], s.frames[picked], s.orientations_wxyz[picked])]
             )
-        return self._spread(frames, rows)
+        return frames, rows
 
-    def clearance_jacobian(self, state: Evaluation, frames: np.ndarray, points: np.ndarray) -> sp.csr_matrix:
-        """Sparse (K, N) Jacobian of the clearance of (frame, point) pairs: grad(vertical distance) J."""
+    def clearance_rows(self, state: Evaluation, frames: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Frames (K,) and rows (K, D) of the clearance of (frame, point) pairs: grad(vertical distance) J."""
         rows = np.zeros((frames.size, self.num_dofs))
         for p in np.unique(points):
             pick = np.flatnonzero(points == p)
@@ -245,7 +267,15 @@ class SpacetimeProblem:
             normal = self.surface.normal_at(position[:, :2])
             gradient = normal / normal[:, 2:3]  # d(z - H(x, y)) = (-dH/dx, -dH/dy, 1)
             rows[pick] = np.einsum("ki,kid->kd", gradient, jacobian)
-        return self._spread(frames, rows)
+        return frames, rows
+
+    def equality_jacobian(self, state: Evaluation) -> sp.csr_matrix:
+        """Sparse (m, N) Jacobian of the equality rows with respect to the unknowns."""
+        return self.jacobian(*self.equality_rows(state))
+
+    def clearance_jacobian(self, state: Evaluation, frames: np.ndarray, points: np.ndarray) -> sp.csr_matrix:
+        """Sparse (K, N) Jacobian of the clearance of (frame, point) pairs."""
+        return self.jacobian(*self.clearance_rows(state, frames, points))
 
     def _point_block(self, state: Evaluation, joint: int, offset: np.ndarray, frames: np.ndarray):
         """Positions (K, 3) and Jacobians (K, 3, D) of one point at some frames, w.r.t. the edited DoFs."""
@@ -276,7 +306,7 @@ class SpacetimeProblem:
         jacobian = np.linalg.solve(right_jacobian(-error), world[:, :, self.dof_columns])
         return jacobian.reshape(-1, self.num_dofs)
 
-    def _spread(self, frames: np.ndarray, rows: np.ndarray) -> sp.csr_matrix:
+    def jacobian(self, frames: np.ndarray, rows: np.ndarray) -> sp.csr_matrix:
         """Rows d(value)/d(DoFs at its frame) (R, D) -> d(value)/d(unknowns) (R, N) through the basis.
 
         Row r touches the four control points of its frame's span: 4 D entries, already in column order.
