@@ -9,13 +9,15 @@ For every clip in ../shared/mocap (seen from the repository root; else tests/dat
 - write: physedit.write_bvh against bvhio.writeBvh, per frame, and physedit's per-frame write time
   as a clip grows (a streaming writer keeps it flat).
 
-Times are medians over repeats; ratios are peer / physedit (above 1: physedit is faster).
+Times are medians over repeats, the libraries taking turns round by round; ratios are
+peer / physedit (above 1: physedit is faster).
 Run: python benchmarks/bench_bvh.py [--repeats N] [--peer-repeats N] [FOLDER]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import tempfile
 import time
@@ -32,12 +34,22 @@ FK_PEER_FRAMES = 60
 
 
 def median_seconds(action, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        action()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+    return interleaved_medians({"action": action}, repeats, repeats)["action"]
+
+
+def interleaved_medians(actions: dict, repeats: int, peer_repeats: int) -> dict[str, float]:
+    """Median seconds of each action, taking turns round by round so that a busy spell on a shared
+    machine lands on all of them; the first action (physedit) runs ``repeats`` times, the others
+    ``peer_repeats`` times."""
+    times: dict[str, list[float]] = {name: [] for name in actions}
+    for round_index in range(max(repeats, peer_repeats)):
+        for position, (name, action) in enumerate(actions.items()):
+            if round_index >= (repeats if position == 0 else peer_repeats):
+                continue
+            start = time.perf_counter()
+            action()
+            times[name].append(time.perf_counter() - start)
+    return {name: statistics.median(values) for name, values in times.items()}
 
 
 def load_physedit(path: Path) -> physedit.Motion:
@@ -72,18 +84,22 @@ def clip_row(path: Path, repeats: int, peer_repeats: int, folder: Path) -> dict:
 
     motion = load_physedit(path)
     row = {"clip": path.name, "frames": motion.num_frames}
-    row["physedit"] = median_seconds(lambda: load_physedit(path), repeats)
-    row["bvhio"] = median_seconds(lambda: bvhio.readAsBvh(str(path)), peer_repeats)
-    row["bvhio_tree"] = median_seconds(lambda: bvhio.readAsHierarchy(str(path)), peer_repeats)
-    row["bvh03"] = median_seconds(lambda: load_bvh03(path), peer_repeats)
+    loaders = {
+        "physedit": lambda: load_physedit(path),
+        "bvhio": lambda: bvhio.readAsBvh(str(path)),
+        "bvhio_tree": lambda: bvhio.readAsHierarchy(str(path)),
+        "bvh03": lambda: load_bvh03(path),
+    }
+    row.update(interleaved_medians(loaders, repeats, peer_repeats))
     row["fk"] = median_seconds(lambda: physedit.forward_kinematics(motion), repeats)
     row["bvhio_fk_frame"] = bvhio_fk_per_frame(path)
     out = folder / path.name
-    row["write"] = median_seconds(lambda: physedit.write_bvh(motion, out), repeats)
     container = bvhio.readAsBvh(str(path))
-    row["bvhio_write"] = median_seconds(
-        lambda: bvhio.writeBvh(str(folder / ("bvhio_" + path.name)), container), peer_repeats
-    )
+    writers = {
+        "write": lambda: physedit.write_bvh(motion, out),
+        "bvhio_write": lambda: bvhio.writeBvh(str(folder / ("bvhio_" + path.name)), container),
+    }
+    row.update(interleaved_medians(writers, repeats, peer_repeats))
     return row
 
 
@@ -115,6 +131,8 @@ def main() -> None:
         print(f"{folder} not found; using the bundled clips in tests/data")
         folder = ROOT / "tests" / "data"
     clips = sorted(folder.glob("*.bvh"))
+    # Other work on the machine slows every library alike but spreads the figures: say how busy it was.
+    print(f"load average at start: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     print(
         f"{len(clips)} clips in {folder}; medians of {args.repeats} (physedit) / {args.peer_repeats} (peers) runs\n"
     )
@@ -155,6 +173,7 @@ def main() -> None:
             f"\nload ratio {name} / physedit: median {statistics.median(ratios):.1f}, min {min(ratios):.1f} over {len(rows)} clips",
             end="",
         )
+    print(f"\nload average at end: {os.getloadavg()[0]:.2f}", end="")
     slowest = max(rows, key=lambda r: r["physedit"])
     print(
         f"\nslowest physedit load: {slowest['clip']} ({slowest['frames']} frames) {slowest['physedit'] * 1e3:.1f} ms"
