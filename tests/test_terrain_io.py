@@ -125,3 +125,18 @@ def test_cli_rubble_and_errors(tmp_path, capsys):
     assert main(["terrain", "info", str(tmp_path / "none.ply")]) == 2
     assert "none.ply: no such file" in capsys.readouterr().err
     assert not Path(tmp_path / "x.ply").exists()
+
+
+def test_summary_closed_forms():
+    from physedit.terrain import slope, terrain_summary
+
+    summary = terrain_summary(slope(8.0, direction_deg=90.0, bounds=SMALL))
+    assert summary["mean_slope_deg"] == pytest.approx(8.0) and summary["max_slope_deg"] == pytest.approx(8.0)
+    assert summary["roughness_rms_m"] < 1e-12  # a plane is its own best-fit plane
+    assert summary["footprint_area_m2"] == pytest.approx(16.0)
+    assert summary["height_range_m"] == pytest.approx([-2 * np.tan(np.radians(8)), 2 * np.tan(np.radians(8))])
+    steps = terrain_summary(stairs(rise=0.2, run=1.0, steps=2, start=-1.0, bounds=SMALL))
+    # Heights 0 (x < -1), 0.2 (-1 < x < 0), 0.4 (x > 0) with x uniform on [-2, 2]: var(h) = 0.0275,
+    # cov(x, h) = 0.175, var(x) = 4/3; the least-squares residual variance is var(h) - cov^2 / var(x).
+    assert steps["roughness_rms_m"] == pytest.approx(np.sqrt(0.0275 - 0.175**2 * 3 / 4), rel=0.02)  # 5 cm samples
+    assert steps["wall_faces"] == 4 and steps["max_wall_height_m"] == pytest.approx(0.2)

@@ -1,6 +1,6 @@
 """A uniform xy grid over triangles' bounding boxes: which faces may cover a point or touch a box.
 
-Each face is registered in every cell its xy bounding box overlaps; a query returns candidates, which
+Each face is registered in the cells its xy projection touches; a query returns candidates, which
 the caller tests exactly. Results are ragged and come as parallel arrays ``(owner, item)`` sorted by
 owner (the index of the query point), so callers reduce them with ``np.*.reduceat``.
 """
@@ -52,7 +52,7 @@ def _triangle_touches_box(triangles: np.ndarray, centre: np.ndarray, half: np.nd
 
 @dataclass(frozen=True)
 class FaceGrid:
-    """Faces binned by xy bounding box on a uniform grid (compressed rows: cell -> face ids).
+    """Faces binned by xy projection on a uniform grid (compressed rows: cell -> face ids).
 
     Attributes:
         origin: Lower-left corner of cell (0, 0) [m]. Shape (2,).
@@ -133,8 +133,12 @@ class FaceGrid:
         return point[slot_owner], self.faces[slot]
 
     def cells_in_boxes(self, box_min: np.ndarray, box_max: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Cells overlapping each query box, shapes (N, 2) [m]. Returns (owner, ix, iy), sorted by owner."""
+        """Cells overlapping each query box, shapes (N, 2) [m]. Returns (owner, ix, iy), sorted by owner.
+
+        Boxes grow by SNAP cells, as face binning lets a face poke that far into a cell unregistered.
+        """
         top = np.array(self.shape) - 1
+        box_min, box_max = box_min - SNAP * self.cell, box_max + SNAP * self.cell
         first = np.clip(np.floor((box_min - self.origin) / self.cell), 0, top).astype(np.int64)
         last = np.clip(np.floor((box_max - self.origin) / self.cell), -1, top).astype(np.int64)
         outside = np.any(box_max < self.origin, axis=1) | np.any(box_min > self.origin + self.cell * np.array(self.shape), axis=1)
