@@ -6,10 +6,12 @@ import argparse
 import inspect
 import json
 import re
+from collections.abc import Callable
 
 from physedit.terrain.generators import GENERATORS
 from physedit.terrain.io import SAVE_FORMATS, UNITS, UP_AXES, load_terrain, save_terrain
 from physedit.terrain.summary import terrain_summary
+from physedit.terrain.terrain import Terrain
 
 #: Format version of ``terrain info --json`` output.
 INFO_FORMAT_VERSION = 1
@@ -17,7 +19,7 @@ INFO_FORMAT_VERSION = 1
 RECTANGLES = ("bounds", "region")
 
 
-def _argument_help(function) -> dict[str, str]:  # noqa: ANN001
+def _argument_help(function: Callable[..., Terrain]) -> dict[str, str]:
     """Help text per parameter from a Google-style docstring's Args section."""
     doc = inspect.getdoc(function) or ""
     lines = doc.split("Args:", 1)[1].splitlines() if "Args:" in doc else []
@@ -37,7 +39,7 @@ def _argument_help(function) -> dict[str, str]:  # noqa: ANN001
     return {name: text.replace("%", "%%") for name, text in texts.items()}
 
 
-def _add_generator(kinds: argparse._SubParsersAction, kind: str, function) -> None:  # noqa: ANN001
+def _add_generator(kinds: argparse._SubParsersAction, kind: str, function: Callable[..., Terrain]) -> None:
     summary = (inspect.getdoc(function) or kind).splitlines()[0]
     parser = kinds.add_parser(kind, help=summary, description=summary, argument_default=argparse.SUPPRESS)
     parser.add_argument("-o", "--output", required=True, help=f"mesh file to write (.{', .'.join(SAVE_FORMATS)})")

@@ -9,11 +9,15 @@ except faces hidden under a higher one.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from physedit.terrain.grid_index import expand_ranges
+
+if TYPE_CHECKING:
+    from physedit.terrain.terrain import Terrain
 
 #: Target number of samples for the area statistics (mean gap, share within 1 mm).
 AREA_SAMPLES = 1_000_000
@@ -41,7 +45,7 @@ def _line_crossings(a: np.ndarray, b: np.ndarray, low: float, high: float) -> tu
     return segment[interior], t[interior]
 
 
-def _overlay_vertices(terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:  # noqa: ANN001
+def _overlay_vertices(terrain: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """All vertices of the overlay of the mesh's upward faces and the twin's triangles. Shape (M, 2)."""
     faces = terrain.mesh.faces[terrain.top_surface.face_ids]
     vertices = terrain.mesh.vertices[:, :2]
@@ -66,7 +70,7 @@ def _overlay_vertices(terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:  # n
     return np.concatenate([np.column_stack([gx.ravel(), gy.ravel()]), vertices[np.unique(faces)], on_edges])
 
 
-def _max_gap(terrain, points: np.ndarray, twin_height: Callable) -> float:  # noqa: ANN001
+def _max_gap(terrain: Terrain, points: np.ndarray, twin_height: Callable) -> float:
     """Largest |mesh face height - twin height| over the faces that reach each point from its visible side."""
     surface = terrain.top_surface
     owner, local, z = surface.covering_faces(points)
@@ -90,7 +94,7 @@ def _max_gap(terrain, points: np.ndarray, twin_height: Callable) -> float:  # no
     return float(gap[keep].max())
 
 
-def _area_statistics(terrain, x: np.ndarray, y: np.ndarray, twin_height: Callable) -> tuple[float, float]:  # noqa: ANN001
+def _area_statistics(terrain: Terrain, x: np.ndarray, y: np.ndarray, twin_height: Callable) -> tuple[float, float]:
     """Mean gap [m] and share of area within MATCH_TOLERANCE_M, from k x k sub-cell centres per cell."""
     cells = (len(x) - 1) * (len(y) - 1)
     k = int(np.clip(np.floor(np.sqrt(AREA_SAMPLES / cells)), 1, 4))
@@ -105,7 +109,7 @@ def _area_statistics(terrain, x: np.ndarray, y: np.ndarray, twin_height: Callabl
     return float(gap.mean()), float(np.mean(gap <= MATCH_TOLERANCE_M))
 
 
-def discretisation_error(terrain, x: np.ndarray, y: np.ndarray, twin_height: Callable) -> tuple[float, float, float]:  # noqa: ANN001
+def discretisation_error(terrain: Terrain, x: np.ndarray, y: np.ndarray, twin_height: Callable) -> tuple[float, float, float]:
     """Gap between a terrain's top surface and a twin sampled at x (ncol,), y (nrow,) [m].
 
     Args:

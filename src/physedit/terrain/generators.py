@@ -7,11 +7,13 @@ parameters in ``Terrain.parameters``, so it can be made again.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 import trimesh
 
 from physedit.errors import ParameterError
-from physedit.terrain.geometry import along_direction, check_bounds, grid_axis, grid_mesh, rectilinear_mesh
+from physedit.terrain.geometry import Rectangle, Span, along_direction, check_bounds, grid_axis, grid_mesh, rectilinear_mesh
 from physedit.terrain.terrain import Terrain
 
 #: The default footprint [[xmin, ymin], [xmax, ymax]] [m].
@@ -20,14 +22,14 @@ DEFAULT_BOUNDS = ((-10.0, -10.0), (10.0, 10.0))
 BUMP_WAVES = 48
 
 
-def _terrain(mesh, kind: str, **parameters) -> Terrain:  # noqa: ANN001
+def _terrain(mesh: trimesh.Trimesh, kind: str, **parameters: object) -> Terrain:
     """Wrap a generated mesh, recording how it was made (arrays become lists)."""
     recorded = {key: np.asarray(value).tolist() if isinstance(value, (tuple, list, np.ndarray)) else value
                 for key, value in parameters.items()}
     return Terrain(mesh, name=kind, parameters={"kind": kind, **recorded})
 
 
-def flat(height: float = 0.0, bounds=DEFAULT_BOUNDS) -> Terrain:  # noqa: ANN001
+def flat(height: float = 0.0, bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
     """Level ground.
 
     Args:
@@ -40,7 +42,7 @@ def flat(height: float = 0.0, bounds=DEFAULT_BOUNDS) -> Terrain:  # noqa: ANN001
 
 
 def slope(angle_deg: float = 10.0, direction_deg: float = 0.0, length: float | None = None,
-          bounds=DEFAULT_BOUNDS) -> Terrain:  # noqa: ANN001
+          bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
     """An inclined plane through the origin, rising along ``direction_deg``: z = tan(angle) * s.
 
     Args:
@@ -57,7 +59,7 @@ def slope(angle_deg: float = 10.0, direction_deg: float = 0.0, length: float | N
     box = check_bounds(bounds)
     grade = np.tan(np.radians(angle_deg))
 
-    def build(local):  # noqa: ANN001, ANN202
+    def build(local: np.ndarray) -> trimesh.Trimesh:
         s0, s1 = local[:, 0]
         breaks = [s0, s1]
         if length is not None:
@@ -72,7 +74,7 @@ def slope(angle_deg: float = 10.0, direction_deg: float = 0.0, length: float | N
                     length=length, bounds=box)
 
 
-def _levels_along(edges: np.ndarray, levels: np.ndarray, direction_deg: float, bounds: np.ndarray):  # noqa: ANN202
+def _levels_along(edges: np.ndarray, levels: np.ndarray, direction_deg: float, bounds: np.ndarray) -> trimesh.Trimesh:
     """Piecewise-flat ground along a direction: height levels[k] between edges[k-1] and edges[k] [m].
 
     Args:
@@ -80,7 +82,7 @@ def _levels_along(edges: np.ndarray, levels: np.ndarray, direction_deg: float, b
         levels: Heights before the first edge, between edges, after the last [m]. Shape (K + 1,).
     """
 
-    def build(local):  # noqa: ANN001, ANN202
+    def build(local: np.ndarray) -> trimesh.Trimesh:
         s0, s1 = local[:, 0]
         inside = (edges > s0) & (edges < s1)
         xs = np.r_[s0, edges[inside], s1]
@@ -93,7 +95,7 @@ def _levels_along(edges: np.ndarray, levels: np.ndarray, direction_deg: float, b
 
 
 def stairs(rise: float = 0.16, run: float = 0.30, steps: int = 8, direction_deg: float = 0.0,
-           down: bool = False, start: float | None = None, bounds=DEFAULT_BOUNDS) -> Terrain:  # noqa: ANN001
+           down: bool = False, start: float | None = None, bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
     """A straight flight of stairs with flat treads and vertical risers, exact (no sampling).
 
     Riser k (k = 0 .. steps - 1) stands at s = start + k * run; the ground before the first riser is
@@ -122,7 +124,7 @@ def stairs(rise: float = 0.16, run: float = 0.30, steps: int = 8, direction_deg:
 
 
 def step(height: float = 0.15, length: float | None = None, direction_deg: float = 0.0,
-         position: float | None = None, bounds=DEFAULT_BOUNDS) -> Terrain:  # noqa: ANN001
+         position: float | None = None, bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
     """One vertical step, or a plateau (step up, then back down), exact.
 
     Args:
@@ -151,7 +153,7 @@ def step(height: float = 0.15, length: float | None = None, direction_deg: float
 
 
 def bumps(amplitude: float = 0.1, wavelength: float = 2.0, seed: int = 0, resolution: float = 0.05,
-          bounds=DEFAULT_BOUNDS) -> Terrain:  # noqa: ANN001
+          bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
     """Smooth random bumps: a sum of plane waves with random headings and phases, on a grid.
 
     The wavelengths spread by a factor e^(+-0.3) around ``wavelength``; the field is shifted to mean
@@ -187,7 +189,7 @@ def bumps(amplitude: float = 0.1, wavelength: float = 2.0, seed: int = 0, resolu
 
 def rough_bumps(amplitude: float = 0.08, wavelength: float = 2.5, detail_amplitude: float = 0.03,
                 detail_wavelength: float = 0.6, seed: int = 0, resolution: float = 0.05,
-                bounds=DEFAULT_BOUNDS) -> Terrain:  # noqa: ANN001
+                bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
     """Bumps with a finer, rougher layer on top: the sum of two ``bumps`` fields on one grid (exact).
 
     Args:
@@ -207,8 +209,8 @@ def rough_bumps(amplitude: float = 0.08, wavelength: float = 2.5, detail_amplitu
                     seed=int(seed), resolution=float(resolution), bounds=check_bounds(bounds))
 
 
-def rubble_blocks(block_height=(0.02, 0.10), block_size=(0.15, 0.5), density: float = 0.3, seed: int = 0,
-                  region=((-4.0, -1.5), (4.0, 1.5))) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # noqa: ANN001
+def rubble_blocks(block_height: Span = (0.02, 0.10), block_size: Span = (0.15, 0.5), density: float = 0.3,
+                  seed: int = 0, region: Rectangle = ((-4.0, -1.5), (4.0, 1.5))) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The random blocks ``rubble`` places (same arguments): lower corners (N, 2), upper corners (N, 2) [m]
     and heights (N,) [m]. Blocks are axis-aligned, may overlap, and are cut at the region's edge."""
     low_h, high_h = map(float, block_height)
@@ -230,7 +232,7 @@ def rubble_blocks(block_height=(0.02, 0.10), block_size=(0.15, 0.5), density: fl
 
 
 def rubble(block_height=(0.02, 0.10), block_size=(0.15, 0.5), density: float = 0.3, seed: int = 0,
-           region=((-4.0, -1.5), (4.0, 1.5)), bounds=DEFAULT_BOUNDS) -> Terrain:  # noqa: ANN001
+           region=((-4.0, -1.5), (4.0, 1.5)), bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
     """Random rectangular blocks on level ground, exact (flat tops, vertical sides; overlaps stack to the tallest).
 
     Args:
@@ -257,7 +259,7 @@ def rubble(block_height=(0.02, 0.10), block_size=(0.15, 0.5), density: float = 0
                     density=float(density), seed=int(seed), region=region, bounds=box)
 
 
-def compose(terrains, mode: str = "max", resolution: float = 0.05) -> Terrain:  # noqa: ANN001
+def compose(terrains: Iterable[Terrain], mode: str = "max", resolution: float = 0.05) -> Terrain:
     """Combine terrains into one.
 
     Args:

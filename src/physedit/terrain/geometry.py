@@ -8,15 +8,20 @@ vertical walls with no sampling at all.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import trimesh
 
 from physedit.errors import ParameterError
 
+#: A rectangle [[xmin, ymin], [xmax, ymax]] [m], as nested sequences or a (2, 2) array.
+Rectangle = Sequence[Sequence[float]] | np.ndarray
+#: A range (low, high).
+Span = tuple[float, float]
 
-def check_bounds(bounds: object) -> np.ndarray:
+
+def check_bounds(bounds: Rectangle) -> np.ndarray:
     """Validate a footprint [[xmin, ymin], [xmax, ymax]] [m]; returns it as a (2, 2) array."""
     array = np.asarray(bounds, dtype=float)
     if array.shape != (2, 2) or not np.all(np.isfinite(array)) or np.any(array[1] <= array[0]):

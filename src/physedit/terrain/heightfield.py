@@ -13,6 +13,7 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 from functools import partial
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -20,6 +21,9 @@ import numpy as np
 from physedit.errors import ParameterError, PhyseditWarning
 from physedit.terrain.error import discretisation_error
 from physedit.terrain.geometry import grid_axis
+
+if TYPE_CHECKING:
+    from physedit.terrain.terrain import Terrain
 
 
 @dataclass(frozen=True)
@@ -130,7 +134,7 @@ def interpolate(x: np.ndarray, y: np.ndarray, heights: np.ndarray, xy: np.ndarra
     return z.reshape(points.shape[:-1])
 
 
-def sample_heightfield(terrain, resolution: float = 0.05, base_depth: float = 1.0) -> HeightField:  # noqa: ANN001
+def sample_heightfield(terrain: Terrain, resolution: float = 0.05, base_depth: float = 1.0) -> HeightField:
     """Sample a terrain's top surface on a regular grid over its footprint and measure the error.
 
     Args:
