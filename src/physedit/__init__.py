@@ -20,11 +20,13 @@ from physedit.motion import (
     world_poses,
     write_bvh,
 )
+from physedit.physics import CheckReport, check
 from physedit.terrain import Terrain, load_terrain
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "CheckReport",
     "ConstraintSet",
     "InputFileError",
     "Motion",
@@ -34,6 +36,7 @@ __all__ = [
     "Skeleton",
     "SolverError",
     "Terrain",
+    "check",
     "detect_contacts",
     "forward_kinematics",
     "load_terrain",

@@ -1,0 +1,308 @@
+"""``physedit.check``: replay a motion in its MuJoCo humanoid on the terrain and measure its physical plausibility."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.ndimage import maximum_filter1d
+
+from physedit.contacts import detect_contacts
+from physedit.errors import ParameterError
+from physedit.motion.kinematics import WorldPoses, world_poses
+from physedit.motion.motion import Motion
+from physedit.physics import balance, contact_metrics
+from physedit.physics.anthropometry import DEFAULT_BODY_MASS, GRAVITY
+from physedit.physics.catalogue import SPECS, resolve_thresholds
+from physedit.physics.dynamics import inverse_dynamics
+from physedit.physics.ground import resolve_ground, surface_distance
+from physedit.physics.humanoid import Humanoid, build_humanoid
+from physedit.physics.probes import body_points, geom_probes
+from physedit.physics.replay import replay
+from physedit.reports.metric import Metric
+
+#: Cut-off of the low-pass on velocities and accelerations for the dynamics [Hz].
+DEFAULT_LOWPASS_HZ = 10.0
+#: A sole point of a foot in a step supports the body when at most this far above the surface [m].
+DEFAULT_SUPPORT_DISTANCE_M = 0.10
+#: Friction coefficient of the contact cones.
+DEFAULT_FRICTION = 1.0
+#: A geom counts as "in the ground" in a frame beyond this depth [m].
+PENETRATION_TOLERANCE_M = 0.01
+#: A planted foot counts as floating beyond this height [m].
+FLOAT_TOLERANCE_M = 0.05
+#: The ZMP counts as inside the support polygon within this distance outside it [m].
+ZMP_ALLOWANCE_M = 0.02
+_FEET = ("left", "right")
+_ROLES = ("heel", "ball")
+
+
+@dataclass(frozen=True, eq=False)
+class CheckReport:
+    """What ``check`` found.
+
+    Attributes:
+        metrics: The metrics, in catalogue order (see docs/metrics.md).
+        series: Per-frame series by name, each shape (T,) (see docs/metrics.md).
+        meta: Facts about the run: clip, frames, fps, terrain, body mass, settings, timings.
+    """
+
+    metrics: tuple[Metric, ...]
+    series: dict = field(default_factory=dict)
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def passed(self) -> bool:
+        """True when every gated metric holds its threshold."""
+        return all(metric.passed is not False for metric in self.metrics)
+
+    @property
+    def failed(self) -> tuple[Metric, ...]:
+        return tuple(metric for metric in self.metrics if metric.passed is False)
+
+    def metric(self, name: str) -> Metric:
+        """The metric called ``name``; the error lists the names."""
+        for metric in self.metrics:
+            if metric.name == name:
+                return metric
+        raise ParameterError(f"no metric named {name!r}; metrics are {', '.join(m.name for m in self.metrics)}")
+
+    def __getitem__(self, name: str) -> float:
+        return self.metric(name).value
+
+
+def sole_points(humanoid: Humanoid, poses: WorldPoses, names: tuple[str, ...]) -> np.ndarray:
+    """Shape (T, N, 3): the humanoid's sole points named like contact points ("left_heel") [m]."""
+    feet = {foot.side: foot for foot in humanoid.feet}
+    joints, local = zip(*(feet[name.split("_")[0]].points[name.split("_", 1)[1]] for name in names))
+    return body_points(poses, np.array(joints), np.array(local))
+
+
+def _mean(values: np.ndarray) -> float:
+    return float(np.mean(values)) if values.size else 0.0
+
+
+def _percentile(values: np.ndarray, q: float) -> float:
+    return float(np.percentile(values, q)) if values.size else 0.0
+
+
+def _contact_values(humanoid: Humanoid, poses: WorldPoses, ground: object, contacts, fps: float) -> dict:  # noqa: ANN001
+    """Penetration, floating, skating and the literature variants, plus their per-frame series."""
+    probes = geom_probes(humanoid)
+    depths = probes.radius - surface_distance(ground, probes.world(poses))  # (T, P)
+    feet_depth = contact_metrics.deepest_per_frame(depths[:, probes.is_foot])
+    body_depth = contact_metrics.deepest_per_frame(depths[:, ~probes.is_foot])
+    lowest_height = -depths.max(axis=1)
+
+    # Floating: per frame and foot with a planted point, the lowest planted point's height.
+    floating = []
+    for foot in _FEET:
+        names = tuple(f"{foot}_{role}" for role in _ROLES)
+        planted = np.stack([contacts.in_contact(name) for name in names], axis=1)
+        heights = surface_distance(ground, sole_points(humanoid, poses, names))
+        lowest = np.where(planted, heights, np.inf).min(axis=1)
+        floating.append(lowest[planted.any(axis=1)])
+    floating = np.maximum(np.concatenate(floating), 0.0)
+
+    # Skating: what each contact phase holds still, slid.
+    feet = {foot.side: foot for foot in humanoid.feet}
+    slip_speed = np.zeros(poses.positions.shape[0])
+    slides, speeds = [], []
+    for phase in contacts.phases:
+        joints, local = _phase_candidates(feet[phase.foot], phase.kind)
+        points = body_points(_slice(poses, slice(phase.first, phase.last + 1)), joints, local)
+        heights = surface_distance(ground, points)
+        slip = contact_metrics.phase_slip(points, heights, ground.normal_at(points[..., :2]), fps)
+        slides.append(slip.distance_m)
+        speeds.append(slip.speeds_mps)
+        frames = phase.first + slip.frames
+        slip_speed[frames] = np.maximum(slip_speed[frames], slip.speeds_mps)
+    slides = np.array(slides)
+    speeds = np.concatenate(speeds) if speeds else np.zeros(0)
+
+    all_names = tuple(f"{foot}_{role}" for foot in _FEET for role in ("heel", "ball", "toe"))
+    all_sole = sole_points(humanoid, poses, all_names)
+    physdiff = contact_metrics.physdiff_metrics(lowest_height, surface_distance(ground, all_sole), all_sole)
+    balls = sole_points(humanoid, poses, ("left_ball", "right_ball"))
+    values = {
+        "penetration_feet_max": float(feet_depth.max(initial=0.0)),
+        "penetration_feet_mean": float(feet_depth.mean()),
+        "penetration_feet_frames": float(np.mean(feet_depth > PENETRATION_TOLERANCE_M)),
+        "penetration_body_max": float(body_depth.max(initial=0.0)),
+        "penetration_body_mean": float(body_depth.mean()),
+        "penetration_body_frames": float(np.mean(body_depth > PENETRATION_TOLERANCE_M)),
+        "floating_mean": _mean(floating),
+        "floating_p95": _percentile(floating, 95),
+        "floating_frames": _mean(floating > FLOAT_TOLERANCE_M),
+        "skate_max": float(slides.max(initial=0.0)),
+        "skate_mean": _mean(slides),
+        "skate_speed_mean": _mean(speeds),
+        "gmd_skating_ratio": contact_metrics.gmd_skating_ratio(balls, surface_distance(ground, balls), fps),
+        "physdiff_penetrate": 1000 * physdiff.penetrate,
+        "physdiff_float": 1000 * physdiff.float,
+        "physdiff_skate": 1000 * physdiff.skate,
+        "physdiff_phys_err": 1000 * physdiff.phys_err,
+    }
+    series = {
+        "penetration_feet_m": feet_depth,
+        "penetration_body_m": body_depth,
+        "lowest_point_height_m": lowest_height,
+        "slip_speed_mps": slip_speed,
+    }
+    return values, series
+
+
+def _phase_candidates(foot, kind: str) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
+    """Joints and local offsets of the points a contact phase holds: the planted point, or for a flat
+    foot the sole's outline with its heel and ball."""
+    if kind != "flat":
+        joint, offset = foot.points[kind]
+        return np.array([joint]), offset[None]
+    joints, local = foot.support_points()
+    extra = [foot.points["heel"], foot.points["ball"]]
+    return np.concatenate([joints, [j for j, _ in extra]]), np.vstack([local] + [o[None] for _, o in extra])
+
+
+def _slice(poses: WorldPoses, frames: slice) -> WorldPoses:
+    return WorldPoses(poses.positions[frames], poses.orientations_wxyz[frames], poses.end_site_positions[frames])
+
+
+def _support(humanoid: Humanoid, poses: WorldPoses, ground: object, contacts, spread: int, distance: float):  # noqa: ANN001, ANN202
+    """Sole outline points (T, K, 3), their joints (K,), which push (T, K) and the normals under them (T, K, 3).
+
+    A point pushes while its foot is in a step (widened by ``spread`` frames on both sides, the reach of
+    the dynamics' low-pass) and it is at most ``distance`` above the surface.
+    """
+    joints, local, sides = [], [], []
+    for foot in humanoid.feet:
+        foot_joints, foot_local = foot.support_points()
+        joints.append(foot_joints)
+        local.append(foot_local)
+        sides.extend([foot.side] * len(foot_joints))
+    joints = np.concatenate(joints)
+    points = body_points(poses, joints, np.vstack(local))
+    in_step = np.stack([contacts.foot_down(side) for side in sides], axis=1)
+    if spread > 0:
+        in_step = maximum_filter1d(in_step, 2 * spread + 1, axis=0)
+    active = in_step & (surface_distance(ground, points) <= distance)
+    return points, joints, active, ground.normal_at(points[..., :2])
+
+
+def _dynamic_values(humanoid, motion, poses, support, lowpass_hz, friction, edge) -> tuple[dict, dict, dict]:  # noqa: ANN001
+    """Balance and dynamic-consistency metrics over the frames at least ``edge`` from the clip's ends."""
+    points, joints, active, normals = support
+    replayed = replay(motion, humanoid, lowpass_hz=lowpass_hz)
+    dynamics = inverse_dynamics(replayed, poses, points, joints, active, normals, friction)
+    weight = humanoid.body_mass * GRAVITY
+    residual_force = 100.0 * np.linalg.norm(dynamics.residual_force, axis=1) / weight
+    residual_moment = 100.0 * np.linalg.norm(dynamics.residual_moment, axis=1) / (weight * humanoid.height)
+    actuated = np.flatnonzero(humanoid.torque_limits > 0)
+    torque_ratio = np.abs(dynamics.joint_torques[:, actuated]) / humanoid.torque_limits[actuated]
+    com_margin = balance.support_margins(points, active, dynamics.com)
+    zmp = balance.zero_moment_points(dynamics.needed_force, dynamics.needed_moment, dynamics.com, points, active, normals)
+    zmp_margin = balance.support_margins(points, active, zmp)
+
+    inner = slice(edge, max(edge + 1, motion.num_frames - edge))
+    com_known = com_margin[np.isfinite(com_margin)]
+    zmp_known = zmp_margin[inner][np.isfinite(zmp_margin[inner])]
+    ratio = torque_ratio[inner]
+    worst = np.unravel_index(np.argmax(ratio), ratio.shape) if ratio.size else None
+    values = {
+        "com_inside_share": float(np.mean(com_known >= 0)) if com_known.size else np.nan,
+        "zmp_inside_share": float(np.mean(zmp_known >= -ZMP_ALLOWANCE_M)) if zmp_known.size else np.nan,
+        "zmp_outside_p95": _percentile(np.maximum(-zmp_known, 0.0), 95) if zmp_known.size else np.nan,
+        "residual_force_mean": float(residual_force[inner].mean()),
+        "residual_force_p95": float(np.percentile(residual_force[inner], 95)),
+        "residual_force_peak": float(residual_force[inner].max()),
+        "residual_moment_mean": float(residual_moment[inner].mean()),
+        "residual_moment_p95": float(np.percentile(residual_moment[inner], 95)),
+        "residual_moment_peak": float(residual_moment[inner].max()),
+        "torque_peak_ratio": float(ratio.max(initial=0.0)),
+    }
+    series = {
+        "com_margin_m": com_margin,
+        "zmp_margin_m": zmp_margin,
+        "residual_force_pct_bw": residual_force,
+        "residual_moment_pct_bw_h": residual_moment,
+        "torque_ratio": torque_ratio.max(axis=1) if torque_ratio.size else np.zeros(motion.num_frames),
+    }
+    meta = {
+        "torque_peak_dof": None if worst is None else humanoid.dof_names[actuated[worst[1]]],
+        "torque_peak_frame": None if worst is None else int(worst[0]) + edge,
+    }
+    return values, series, meta
+
+
+def check(
+    motion: Motion,
+    terrain: object | None = None,
+    *,
+    thresholds: dict | None = None,
+    body_mass: float = DEFAULT_BODY_MASS,
+    humanoid: Humanoid | None = None,
+    lowpass_hz: float | None = DEFAULT_LOWPASS_HZ,
+    support_distance: float = DEFAULT_SUPPORT_DISTANCE_M,
+    friction: float = DEFAULT_FRICTION,
+) -> CheckReport:
+    """Measure how physically plausible ``motion`` is on ``terrain``.
+
+    Args:
+        motion: The clip (at least 3 frames).
+        terrain: A ``physedit.terrain.Terrain``, a ground height [m], or None for the plane z = 0.
+        thresholds: Overrides of the default thresholds, metric name -> value (None: report only).
+        body_mass: Mass of the humanoid [kg] when ``humanoid`` is not given.
+        humanoid: A humanoid built for the motion's skeleton (built here when None).
+        lowpass_hz: Cut-off of the filter on velocities and accelerations for the dynamics [Hz];
+            None for raw finite differences.
+        support_distance: Largest height above the surface at which a sole point of a foot in a
+            step may push [m].
+        friction: Friction coefficient between soles and ground.
+
+    Returns:
+        The report; ``report.passed`` is False when a gated metric misses its threshold.
+    """
+    started = time.perf_counter()
+    limits = resolve_thresholds(thresholds)
+    if support_distance < 0 or friction < 0:
+        raise ParameterError(f"support_distance and friction must be >= 0, got {support_distance} and {friction}")
+    ground = resolve_ground(terrain)
+    humanoid = humanoid or build_humanoid(motion.skeleton, body_mass)
+    if motion.num_frames < 3:
+        raise ParameterError(f"the check needs at least 3 frames, the motion has {motion.num_frames}")
+    poses = world_poses(motion)
+    contacts = detect_contacts(motion, ground=ground)
+    built = time.perf_counter()
+
+    values, series = _contact_values(humanoid, poses, ground, contacts, motion.fps)
+    spread = int(round(motion.fps / (2 * lowpass_hz))) if lowpass_hz else 0
+    support = _support(humanoid, poses, ground, contacts, spread, support_distance)
+    measured = time.perf_counter()
+    dynamic, dynamic_series, dynamic_meta = _dynamic_values(
+        humanoid, motion, poses, support, lowpass_hz, friction, max(spread, 1)
+    )
+    values.update(dynamic)
+    series.update(dynamic_series)
+    finished = time.perf_counter()
+
+    metrics = tuple(
+        Metric(name, values[name], spec.unit, limits[name], spec.limit, spec.group, spec.description)
+        for name, spec in SPECS.items()
+    )
+    meta = {
+        "clip": motion.source,
+        "frames": motion.num_frames,
+        "fps": motion.fps,
+        "duration_s": motion.duration,
+        "terrain": "plane" if not hasattr(terrain, "mesh") else getattr(terrain, "name", "terrain"),
+        "body_mass_kg": humanoid.body_mass,
+        "body_height_m": humanoid.height,
+        "lowpass_hz": lowpass_hz,
+        "support_distance_m": support_distance,
+        "friction": friction,
+        "steps": len(contacts.steps),
+        "dynamics_edge_frames": max(spread, 1),
+        **dynamic_meta,
+        "seconds": {"setup": built - started, "contacts": measured - built, "dynamics": finished - measured},
+    }
+    return CheckReport(metrics, series, meta)

@@ -1,0 +1,192 @@
+"""Inverse dynamics of a replay: the wrench the motion needs from outside, the best contact forces, the rest.
+
+Per frame, ``mj_inverse`` (constraints disabled) gives the generalised forces that produce the
+replay's accelerations. Its six root rows are the external wrench the whole body needs: gravity
+compensation plus the rate of change of momentum. The ground can supply it only through the sole
+points in support, within friction cones (a 4-sided pyramid, coefficient ``friction``): the contact
+forces are the non-negative combination of cone edges that comes closest to the needed wrench
+(least squares with the moment in [N m] divided by the body height, and a tiny Tikhonov term so
+the split between points is the least-force one). What is left is the root residual wrench: the
+help from nowhere the motion needs. MuJoCo's own soft-contact inverse is not used because its
+contact forces follow from penetration depth and solver stiffness, not from the motion.
+
+Joint torques are the remaining generalised forces with the contact forces taken out,
+tau = qfrc_inverse - J^T f, computed from the contact points' lever arms about each joint.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from scipy.optimize import nnls
+
+from physedit.motion import rotations
+from physedit.motion.kinematics import WorldPoses
+from physedit.physics.humanoid import Humanoid
+from physedit.physics.replay import Replay
+
+#: Weight of the Tikhonov term, relative to the needed wrench's scale.
+_REGULARISATION = 1e-3
+#: Friction pyramid edges per contact point.
+_EDGES = 4
+
+
+@dataclass(frozen=True, eq=False)
+class Dynamics:
+    """Forces and torques a replayed motion needs.
+
+    Attributes:
+        com: Shape (T, 3), whole-body centre of mass [m].
+        needed_force: Shape (T, 3), external force the motion needs, world axes [N].
+        needed_moment: Shape (T, 3), external moment it needs about the centre of mass [N m].
+        contact_force: Shape (T, 3), total force of the best contact forces [N].
+        contact_moment: Shape (T, 3), their moment about the centre of mass [N m].
+        support_forces: Shape (T, K, 3), force at each support point [N] (0 where inactive).
+        joint_torques: Shape (T, nv), generalised forces the joints need with contacts taken out
+            ([N m] for rotations, [N] for slides; the six root entries are 0).
+    """
+
+    com: np.ndarray
+    needed_force: np.ndarray
+    needed_moment: np.ndarray
+    contact_force: np.ndarray
+    contact_moment: np.ndarray
+    support_forces: np.ndarray
+    joint_torques: np.ndarray
+
+    @property
+    def residual_force(self) -> np.ndarray:
+        """Shape (T, 3): needed minus contact force [N]."""
+        return self.needed_force - self.contact_force
+
+    @property
+    def residual_moment(self) -> np.ndarray:
+        """Shape (T, 3): needed minus contact moment about the centre of mass [N m]."""
+        return self.needed_moment - self.contact_moment
+
+
+def centre_of_mass(humanoid: Humanoid, poses: WorldPoses) -> np.ndarray:
+    """Shape (T, 3): whole-body centre of mass [m] from the bodies' masses and centres."""
+    model = humanoid.model
+    ids = humanoid.body_ids
+    masses = model.body_mass[ids]
+    centres = poses.positions + rotations.rotate(poses.orientations_wxyz, model.body_ipos[ids])
+    return np.einsum("j,tjk->tk", masses, centres) / masses.sum()
+
+
+def generalised_forces(replay: Replay) -> np.ndarray:
+    """Shape (T, nv): ``qfrc_inverse`` per frame, rigid-body dynamics only (no contacts or limits)."""
+    model = copy.copy(replay.humanoid.model)
+    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    data = mujoco.MjData(model)
+    out = np.empty((replay.num_frames, model.nv))
+    for frame in range(replay.num_frames):
+        data.qpos[:] = replay.qpos[frame]
+        data.qvel[:] = replay.qvel[frame]
+        data.qacc[:] = replay.qacc[frame]
+        mujoco.mj_inverse(model, data)
+        out[frame] = data.qfrc_inverse
+    return out
+
+
+def _cone_edges(normals: np.ndarray, friction: float) -> np.ndarray:
+    """Shape (..., EDGES, 3): unit edges of the friction pyramids around ``normals`` (..., 3)."""
+    helper = np.where(np.abs(normals[..., :1]) < 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
+    first = np.cross(normals, helper)
+    first /= np.linalg.norm(first, axis=-1, keepdims=True)
+    second = np.cross(normals, first)
+    tangents = np.stack([first, -first, second, -second], axis=-2)
+    edges = normals[..., None, :] + friction * tangents
+    return edges / np.linalg.norm(edges, axis=-1, keepdims=True)
+
+
+def inverse_dynamics(
+    replay: Replay,
+    poses: WorldPoses,
+    support_points: np.ndarray,
+    support_joints: np.ndarray,
+    support_active: np.ndarray,
+    support_normals: np.ndarray,
+    friction: float = 1.0,
+) -> Dynamics:
+    """Needed wrench, best contact forces and joint torques of a replay.
+
+    Args:
+        replay: The replayed motion (low-passed velocities and accelerations, usually).
+        poses: Its world poses (physedit forward kinematics).
+        support_points: Shape (T, K, 3), points that may push on the ground [m].
+        support_joints: Shape (K,), the joint each support point belongs to.
+        support_active: Shape (T, K) bool, which points are on the ground in each frame.
+        support_normals: Shape (T, K, 3), ground normals under the points.
+        friction: Friction coefficient of the cones.
+    """
+    humanoid = replay.humanoid
+    model = humanoid.model
+    qfrc = generalised_forces(replay)
+    com = centre_of_mass(humanoid, poses)
+    root_position = replay.qpos[:, 0:3]
+    root_rotation = replay.qpos[:, 3:7]
+    needed_force = qfrc[:, 0:3]
+    moment_about_root = rotations.rotate(root_rotation, qfrc[:, 3:6])
+    needed_moment = moment_about_root - np.cross(com - root_position, needed_force)
+
+    scale_length = humanoid.height
+    weight = humanoid.body_mass * float(np.linalg.norm(model.opt.gravity))
+    edges = _cone_edges(support_normals, friction)  # (T, K, E, 3)
+    levers = support_points - com[:, None, :]
+    # Each cone edge's unit force and moment (scaled to force units), for every frame at once.
+    columns = np.concatenate([edges, np.cross(levers[:, :, None, :], edges) / scale_length], axis=-1) / weight
+    targets = np.concatenate([needed_force, needed_moment / scale_length], axis=1) / weight
+    frames, count = support_active.shape
+    forces = np.zeros((frames, count, 3))
+    for frame in np.flatnonzero(support_active.any(axis=1)):
+        active = np.flatnonzero(support_active[frame])
+        matrix = columns[frame, active].reshape(-1, 6).T  # (6, A*E)
+        regulariser = (_REGULARISATION / weight) * np.eye(matrix.shape[1])
+        magnitudes, _ = nnls(np.vstack([matrix, regulariser]), np.concatenate([targets[frame], np.zeros(matrix.shape[1])]))
+        forces[frame, active] = np.einsum("ae,aek->ak", magnitudes.reshape(-1, _EDGES), edges[frame, active])
+
+    contact_force = forces.sum(axis=1)
+    contact_moment = np.cross(levers, forces).sum(axis=1)
+    torques = qfrc - _contact_generalised_forces(replay, poses, support_points, support_joints, forces)
+    torques[:, 0:6] = 0.0
+    return Dynamics(com, needed_force, needed_moment, contact_force, contact_moment, forces, torques)
+
+
+def _contact_generalised_forces(
+    replay: Replay, poses: WorldPoses, points: np.ndarray, point_joints: np.ndarray, forces: np.ndarray
+) -> np.ndarray:
+    """Shape (T, nv): J^T f of the support forces, from lever arms about every joint they hang from."""
+    humanoid = replay.humanoid
+    model = humanoid.model
+    skeleton = humanoid.skeleton
+    out = np.zeros((replay.num_frames, model.nv))
+    for joint in range(1, skeleton.num_joints):
+        below = [k for k, j in enumerate(point_joints) if _is_ancestor(skeleton.parents, joint, int(j))]
+        if not below:
+            continue
+        body = humanoid.body_ids[joint]
+        total = forces[:, below].sum(axis=1)
+        moment = np.cross(points[:, below] - poses.positions[:, None, joint], forces[:, below]).sum(axis=1)
+        local = rotations.rotate(rotations.conjugate(poses.orientations_wxyz[:, joint]), moment)
+        for joint_id in range(model.body_jntadr[body], model.body_jntadr[body] + model.body_jntnum[body]):
+            dof = model.jnt_dofadr[joint_id]
+            if int(model.jnt_type[joint_id]) == int(mujoco.mjtJoint.mjJNT_BALL):
+                out[:, dof : dof + 3] = local
+            else:  # a slide joint, its axis in the parent's frame
+                parent = skeleton.parents[joint]
+                axis = rotations.rotate(poses.orientations_wxyz[:, parent], model.jnt_axis[joint_id])
+                out[:, dof] = np.einsum("tk,tk->t", axis, total)
+    return out
+
+
+def _is_ancestor(parents: np.ndarray, ancestor: int, joint: int) -> bool:
+    """Whether ``ancestor`` is ``joint`` or one of its ancestors."""
+    while joint >= 0:
+        if joint == ancestor:
+            return True
+        joint = int(parents[joint])
+    return False

@@ -1,0 +1,87 @@
+"""Inverse dynamics: free fall needs no help, hovering needs the body weight, standing is carried by the feet."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+from physics_samples import GRAVITY, shifted, standing, walk, walk_humanoid
+
+from physedit.motion import Motion, world_poses
+from physedit.physics import inverse_dynamics, replay
+from physedit.physics.dynamics import _contact_generalised_forces, centre_of_mass
+from physedit.physics.probes import body_points
+
+
+def _support(humanoid, poses, active: bool):  # noqa: ANN001, ANN202
+    joints, local = zip(*(foot.support_points() for foot in humanoid.feet))
+    joints, local = np.concatenate(joints), np.vstack(local)
+    points = body_points(poses, joints, local)
+    frames, count = points.shape[:2]
+    return points, joints, np.full((frames, count), active), np.tile([0.0, 0.0, 1.0], (frames, count, 1))
+
+
+def _dynamics(motion: Motion, active: bool):  # noqa: ANN202
+    humanoid = walk_humanoid()
+    poses = world_poses(motion)
+    return inverse_dynamics(replay(motion, humanoid), poses, *_support(humanoid, poses, active)), humanoid
+
+
+def _weight(humanoid) -> float:  # noqa: ANN001
+    return humanoid.body_mass * GRAVITY
+
+
+def test_free_fall_needs_no_external_force():
+    held = standing()[:60]
+    t = np.arange(held.num_frames) / held.fps
+    falling = shifted(held, np.column_stack([0.8 * t, 0.1 * t, 2.0 - 0.5 * GRAVITY * t**2]))
+    dynamics, humanoid = _dynamics(falling, active=False)
+    assert np.abs(dynamics.residual_force).max() < 1e-6 * _weight(humanoid)
+    assert np.abs(dynamics.residual_moment).max() < 1e-6 * _weight(humanoid)
+    assert np.abs(dynamics.joint_torques).max() < 1e-6  # a falling rigid pose needs no muscle
+
+
+def test_hovering_still_needs_the_body_weight():
+    hovering = shifted(standing()[:60], [0.0, 0.0, 1.0])
+    dynamics, humanoid = _dynamics(hovering, active=False)
+    force = np.linalg.norm(dynamics.residual_force, axis=1) / _weight(humanoid)
+    assert force == pytest.approx(np.ones(hovering.num_frames), abs=1e-9)
+    assert np.all(dynamics.residual_force[:, 2] > 0)  # upwards
+    assert np.abs(dynamics.residual_moment).max() < 1e-6  # gravity acts at the centre of mass
+
+
+def test_standing_is_carried_by_the_soles():
+    dynamics, humanoid = _dynamics(standing()[:60], active=True)
+    residual = np.linalg.norm(dynamics.residual_force, axis=1) / _weight(humanoid)
+    assert residual.max() < 0.01
+    assert dynamics.support_forces[..., 2].sum(axis=1) == pytest.approx(np.full(60, _weight(humanoid)), rel=0.01)
+
+
+def test_contact_torques_equal_mujocos_jacobian_transpose():
+    motion = standing()[:3]
+    humanoid = walk_humanoid()
+    poses = world_poses(motion)
+    points, joints, active, normals = _support(humanoid, poses, True)
+    rng = np.random.default_rng(3)
+    forces = rng.normal(0.0, 100.0, points.shape)
+    ours = _contact_generalised_forces(replay(motion, humanoid), poses, points, joints, forces)
+    data = mujoco.MjData(humanoid.model)
+    r = replay(motion, humanoid)
+    data.qpos[:] = r.qpos[1]
+    mujoco.mj_forward(humanoid.model, data)
+    theirs = np.zeros(humanoid.model.nv)
+    for k, joint in enumerate(joints):
+        mujoco.mj_applyFT(humanoid.model, data, forces[1, k], np.zeros(3), points[1, k], int(humanoid.body_ids[joint]), theirs)
+    assert ours[1, 6:] == pytest.approx(theirs[6:], abs=1e-6)
+
+
+def test_centre_of_mass_matches_mujoco():
+    motion = walk()[:20]
+    humanoid = walk_humanoid()
+    com = centre_of_mass(humanoid, world_poses(motion))
+    data = mujoco.MjData(humanoid.model)
+    r = replay(motion, humanoid)
+    for frame in (0, 19):
+        data.qpos[:] = r.qpos[frame]
+        mujoco.mj_forward(humanoid.model, data)
+        assert com[frame] == pytest.approx(data.subtree_com[humanoid.body_ids[0]], abs=1e-9)
