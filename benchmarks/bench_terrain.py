@@ -28,11 +28,11 @@ from trimesh.ray.ray_triangle import RayMeshIntersector as PlainRays
 from physedit.terrain import Terrain, bumps, shipped
 
 
-def median_seconds(action, repeats: int) -> float:  # noqa: ANN001
+def median_seconds(action, repeats: int) -> float:
     return statistics.median(timeit.repeat(action, number=1, repeat=repeats))
 
 
-def ray_heights(intersector, terrain: Terrain, xy: np.ndarray) -> np.ndarray:  # noqa: ANN001
+def ray_heights(intersector, terrain: Terrain, xy: np.ndarray) -> np.ndarray:
     start = terrain.height_range[1] + 1.0
     origins = np.c_[xy, np.full(len(xy), start)]
     directions = np.tile([0.0, 0.0, -1.0], (len(xy), 1))
@@ -83,14 +83,22 @@ def bench(name: str, terrain: Terrain, points: int, repeats: int, rng: np.random
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--points", type=int, default=100_000, help="query points per terrain (default 100000)")
-    parser.add_argument("--repeats", type=int, default=5, help="repeats per timing (median; default 5)")
+    parser.add_argument(
+        "--points", type=int, default=100_000, help="query points per terrain (default 100000)"
+    )
+    parser.add_argument(
+        "--repeats", type=int, default=5, help="repeats per timing (median; default 5)"
+    )
     args = parser.parse_args()
     rng = np.random.default_rng(0)
     start = time.perf_counter()
     grid = bumps(resolution=0.2)
-    print(f"built the 20k-face bump grid in {time.perf_counter() - start:.3f} s (mesh, normals, face index)")
-    print(f"{args.points} points per terrain; baseline rays on a tenth of them; medians of {args.repeats}")
+    print(
+        f"built the 20k-face bump grid in {time.perf_counter() - start:.3f} s (mesh, normals, face index)"
+    )
+    print(
+        f"{args.points} points per terrain; baseline rays on a tenth of them; medians of {args.repeats}"
+    )
     bench("bumps_20k", grid, args.points, args.repeats, rng)
     for name in ("stairs_up", "rubble", "rough_bumps"):
         bench(name, shipped(name), args.points, args.repeats, rng)

@@ -42,7 +42,9 @@ def ray_heights(terrain: Terrain, xy: np.ndarray) -> tuple[np.ndarray, np.ndarra
     start = terrain.height_range[1] + 1.0
     origins = np.c_[xy, np.full(len(xy), start)]
     directions = np.tile([0.0, 0.0, -1.0], (len(xy), 1))
-    locations, rays, faces = RayMeshIntersector(terrain.mesh).intersects_location(origins, directions, multiple_hits=False)
+    locations, rays, faces = RayMeshIntersector(terrain.mesh).intersects_location(
+        origins, directions, multiple_hits=False
+    )
     heights = np.full(len(xy), np.nan)
     hit_faces = np.full(len(xy), -1)
     heights[rays] = locations[:, 2]
@@ -55,7 +57,12 @@ def brute_distance(terrain: Terrain, points: np.ndarray) -> np.ndarray:
     keep = terrain.face_normals[:, 2] >= -1e-6
     triangles = terrain.mesh.triangles[keep]
     return np.array(
-        [np.linalg.norm(closest_point(triangles, np.tile(p, (len(triangles), 1))) - p, axis=1).min() for p in points]
+        [
+            np.linalg.norm(
+                closest_point(triangles, np.tile(p, (len(triangles), 1))) - p, axis=1
+            ).min()
+            for p in points
+        ]
     )
 
 
@@ -66,13 +73,19 @@ def test_slope_closed_form():
     np.testing.assert_allclose(terrain.height_at(xy), xy[:, 0] * TAN10, atol=1e-12)
     normals = terrain.normal_at(xy)
     np.testing.assert_allclose(np.degrees(np.arccos(normals[:, 2])), 10.0, atol=1e-9)
-    np.testing.assert_allclose(normals, np.tile([-np.sin(np.radians(10)), 0, np.cos(np.radians(10))], (1000, 1)), atol=1e-12)
+    np.testing.assert_allclose(
+        normals,
+        np.tile([-np.sin(np.radians(10)), 0, np.cos(np.radians(10))], (1000, 1)),
+        atol=1e-12,
+    )
     points = np.c_[xy, rng.uniform(-1, 3, 1000)]
     vertical = points[:, 2] - xy[:, 0] * TAN10
     np.testing.assert_allclose(terrain.vertical_distance(points), vertical, atol=1e-12)
     # Away from the footprint's edges the nearest point is the foot of the perpendicular.
     inner = np.all(np.abs(xy) < 9.0, axis=1)
-    np.testing.assert_allclose(terrain.signed_distance(points[inner]), vertical[inner] * np.cos(np.radians(10)), atol=1e-12)
+    np.testing.assert_allclose(
+        terrain.signed_distance(points[inner]), vertical[inner] * np.cos(np.radians(10)), atol=1e-12
+    )
 
 
 def test_turned_ramp_closed_form():
@@ -105,12 +118,16 @@ def test_heights_match_brute_force_rays(make):
     xy = rng.uniform([x0, y0], [x1, y1], (600, 2))
     # Also the mesh's own vertices and edge midpoints, where faces meet.
     edges = terrain.mesh.edges_unique[:200]
-    xy = np.r_[xy, terrain.mesh.vertices[:200, :2], terrain.mesh.vertices[edges].mean(axis=1)[:, :2]]
+    xy = np.r_[
+        xy, terrain.mesh.vertices[:200, :2], terrain.mesh.vertices[edges].mean(axis=1)[:, :2]
+    ]
     expected, hit_faces = ray_heights(terrain, xy)
     assert np.all(hit_faces >= 0)
     np.testing.assert_allclose(terrain.height_at(xy), expected, atol=1e-9)
     interior = np.arange(600)  # random points: never on an edge, so the ray's face is the only one
-    np.testing.assert_allclose(terrain.normal_at(xy[interior]), terrain.face_normals[hit_faces[interior]], atol=1e-12)
+    np.testing.assert_allclose(
+        terrain.normal_at(xy[interior]), terrain.face_normals[hit_faces[interior]], atol=1e-12
+    )
 
 
 @pytest.mark.parametrize("make", [wavy_grid, irregular], ids=["grid", "delaunay"])
@@ -127,7 +144,10 @@ def test_signed_distance_matches_brute_force(make):
 def test_outside_footprint_policies():
     terrain = flat(bounds=[[-1, -2], [3, 2]])
     xy = np.array([[0.0, 0.0], [5.0, 1.0]])
-    with pytest.raises(ParameterError, match=r"\(5, 1\) m is outside the terrain footprint x in \[-1, 3\], y in \[-2, 2\]"):
+    with pytest.raises(
+        ParameterError,
+        match=r"\(5, 1\) m is outside the terrain footprint x in \[-1, 3\], y in \[-2, 2\]",
+    ):
         terrain.height_at(xy)
     np.testing.assert_array_equal(terrain.height_at(xy, outside="nan"), [0.0, np.nan])
     assert np.isnan(terrain.normal_at(xy, outside="nan")[1]).all()
@@ -151,11 +171,15 @@ def test_query_shapes():
 
 def test_bad_meshes():
     with pytest.raises(ParameterError, match="no faces"):
-        Terrain(trimesh.Trimesh(vertices=np.zeros((3, 3)), faces=np.zeros((0, 3), int), process=False))
+        Terrain(
+            trimesh.Trimesh(vertices=np.zeros((3, 3)), faces=np.zeros((0, 3), int), process=False)
+        )
     vertices = np.array([[0, 0, 0], [1, 0, np.nan], [0, 1, 0]], float)
     with pytest.raises(ParameterError, match=r"non-finite vertices \(first: vertex 1"):
         Terrain(trimesh.Trimesh(vertices=vertices, faces=[[0, 1, 2]], process=False))
-    wall = trimesh.Trimesh(vertices=[[0, 0, 0], [1, 0, 0], [1, 0, 1]], faces=[[0, 1, 2]], process=False)
+    wall = trimesh.Trimesh(
+        vertices=[[0, 0, 0], [1, 0, 0], [1, 0, 1]], faces=[[0, 1, 2]], process=False
+    )
     with pytest.raises(ParameterError, match="no upward-facing surface"):
         Terrain(wall)
     flipped = flat().mesh.copy()
@@ -168,4 +192,6 @@ def test_top_surface_is_the_highest_layer():
     ground = flat(bounds=[[-2, -2], [2, 2]]).mesh
     shelf = flat(height=0.5, bounds=[[0, 0], [1, 1]]).mesh
     terrain = Terrain(trimesh.util.concatenate([ground, shelf]))
-    np.testing.assert_allclose(terrain.height_at([[0.5, 0.5], [-1.0, 0.5], [1.0, 1.0]]), [0.5, 0.0, 0.5])
+    np.testing.assert_allclose(
+        terrain.height_at([[0.5, 0.5], [-1.0, 0.5], [1.0, 1.0]]), [0.5, 0.0, 0.5]
+    )

@@ -6,7 +6,17 @@ import numpy as np
 import pytest
 
 from physedit.errors import ParameterError
-from physedit.terrain import bumps, compose, flat, rough_bumps, rubble, rubble_blocks, slope, stairs, step
+from physedit.terrain import (
+    bumps,
+    compose,
+    flat,
+    rough_bumps,
+    rubble,
+    rubble_blocks,
+    slope,
+    stairs,
+    step,
+)
 
 SMALL = [[-3.0, -3.0], [3.0, 3.0]]
 
@@ -15,28 +25,41 @@ SMALL = [[-3.0, -3.0], [3.0, 3.0]]
 @pytest.mark.parametrize("direction_deg", [0.0, 90.0, 30.0])
 def test_stair_treads_are_flat_at_k_rise(direction_deg, down):
     rise, run, steps = 0.17, 0.28, 6
-    terrain = stairs(rise=rise, run=run, steps=steps, direction_deg=direction_deg, down=down, bounds=SMALL)
+    terrain = stairs(
+        rise=rise, run=run, steps=steps, direction_deg=direction_deg, down=down, bounds=SMALL
+    )
     heading = np.radians(direction_deg)
-    along, across = np.array([np.cos(heading), np.sin(heading)]), np.array([-np.sin(heading), np.cos(heading)])
+    along, across = (
+        np.array([np.cos(heading), np.sin(heading)]),
+        np.array([-np.sin(heading), np.cos(heading)]),
+    )
     first = -steps * run / 2
     rng = np.random.default_rng(0)
     sign = -1.0 if down else 1.0
     for k in range(steps + 1):  # k = 0: the ground before the flight; k = steps: the landing
-        s = first + (k - 1) * run + rng.uniform(0.01, run - 0.01, 50) if k > 0 else first - rng.uniform(0.01, 1.0, 50)
+        s = (
+            first + (k - 1) * run + rng.uniform(0.01, run - 0.01, 50)
+            if k > 0
+            else first - rng.uniform(0.01, 1.0, 50)
+        )
         xy = s[:, None] * along + rng.uniform(-1.5, 1.5, (50, 1)) * across
         np.testing.assert_allclose(terrain.height_at(xy), sign * k * rise, atol=1e-12)
         np.testing.assert_allclose(terrain.normal_at(xy), np.tile([0, 0, 1.0], (50, 1)), atol=1e-12)
-    assert terrain.height_range == pytest.approx((min(0, sign * steps * rise), max(0, sign * steps * rise)))
+    assert terrain.height_range == pytest.approx(
+        (min(0, sign * steps * rise), max(0, sign * steps * rise))
+    )
 
 
 def test_stair_distances_near_a_riser():
     terrain = stairs(rise=0.16, run=0.30, steps=4, start=0.0, bounds=SMALL)
     riser = 0.30  # the second riser: from 0.16 up to 0.32
-    points = np.array([
-        [riser - 0.05, 0.0, 0.16 + 0.10],  # in front of the riser: 5 cm to its face
-        [riser - 0.03, 0.0, 0.32 + 0.04],  # above the lower edge's corner: 3-4-5 triangle
-        [riser + 0.10, 0.0, 0.32 - 0.02],  # inside the step, 2 cm under the tread
-    ])
+    points = np.array(
+        [
+            [riser - 0.05, 0.0, 0.16 + 0.10],  # in front of the riser: 5 cm to its face
+            [riser - 0.03, 0.0, 0.32 + 0.04],  # above the lower edge's corner: 3-4-5 triangle
+            [riser + 0.10, 0.0, 0.32 - 0.02],  # inside the step, 2 cm under the tread
+        ]
+    )
     np.testing.assert_allclose(terrain.signed_distance(points), [0.05, 0.05, -0.02], atol=1e-12)
     np.testing.assert_allclose(terrain.vertical_distance(points), [0.10, 0.20, -0.02], atol=1e-12)
 
@@ -45,7 +68,9 @@ def test_step_and_plateau():
     single = step(height=-0.2, bounds=SMALL)
     np.testing.assert_allclose(single.height_at([[-0.1, 0], [0.1, 1]]), [0.0, -0.2])
     plateau = step(height=0.15, length=2.0, direction_deg=90.0, bounds=SMALL)
-    np.testing.assert_allclose(plateau.height_at([[0, -1.1], [1, -0.9], [-2, 0.9], [0, 1.1]]), [0, 0.15, 0.15, 0])
+    np.testing.assert_allclose(
+        plateau.height_at([[0, -1.1], [1, -0.9], [-2, 0.9], [0, 1.1]]), [0, 0.15, 0.15, 0]
+    )
 
 
 def test_bumps_amplitude_and_seed():
@@ -67,7 +92,10 @@ def test_bumps_amplitude_and_seed():
 def test_bump_wavelength_sets_crest_spacing(wavelength):
     terrain = bumps(amplitude=0.1, wavelength=wavelength, seed=0, resolution=0.1)
     x = np.linspace(-10, 10, 4001)
-    crossings = [np.sum(np.diff(np.sign(terrain.height_at(np.c_[x, np.full_like(x, y)]))) != 0) for y in range(-9, 10)]
+    crossings = [
+        np.sum(np.diff(np.sign(terrain.height_at(np.c_[x, np.full_like(x, y)]))) != 0)
+        for y in range(-9, 10)
+    ]
     # One wave crosses zero 2 / wavelength times per metre along its heading, 2 |cos(angle)| / wavelength
     # along a line at an angle to it: 4 / (pi wavelength) on average over headings.
     per_metre = np.mean(crossings) / 20.0
@@ -79,11 +107,19 @@ def test_rough_bumps_are_the_exact_sum_of_two_layers():
     large = bumps(0.08, 2.5, 5, bounds=SMALL)
     fine = bumps(0.03, 0.6, 6, bounds=SMALL)
     xy = np.random.default_rng(2).uniform(-3, 3, (3000, 2))
-    np.testing.assert_allclose(terrain.height_at(xy), large.height_at(xy) + fine.height_at(xy), atol=1e-12)
+    np.testing.assert_allclose(
+        terrain.height_at(xy), large.height_at(xy) + fine.height_at(xy), atol=1e-12
+    )
 
 
 def test_rubble_tops_are_the_tallest_covering_block():
-    arguments = dict(block_height=(0.03, 0.12), block_size=(0.2, 0.6), density=0.5, seed=7, region=((-2, -1), (2, 1)))
+    arguments = {
+        "block_height": (0.03, 0.12),
+        "block_size": (0.2, 0.6),
+        "density": 0.5,
+        "seed": 7,
+        "region": ((-2, -1), (2, 1)),
+    }
     terrain = rubble(**arguments, bounds=SMALL)
     lower, upper, heights = rubble_blocks(**arguments)
     assert len(heights) == round(0.5 * 8 / 0.4**2)
@@ -95,8 +131,14 @@ def test_rubble_tops_are_the_tallest_covering_block():
 
 
 def test_rubble_side_walls_are_vertical():
-    terrain = rubble(block_height=(0.1, 0.1), block_size=(0.5, 0.5), density=0.01, seed=0, region=((-2, -2), (2, 2)),
-                     bounds=SMALL)
+    terrain = rubble(
+        block_height=(0.1, 0.1),
+        block_size=(0.5, 0.5),
+        density=0.01,
+        seed=0,
+        region=((-2, -2), (2, 2)),
+        bounds=SMALL,
+    )
     (lower,), (upper,), _ = rubble_blocks((0.1, 0.1), (0.5, 0.5), 0.01, 0, ((-2, -2), (2, 2)))
     middle_y = (lower[1] + upper[1]) / 2
     point = [lower[0] - 0.03, middle_y, 0.05]  # 3 cm in front of the block's -x side, half-way up
@@ -110,9 +152,13 @@ def test_compose_max_is_the_union_and_sum_adds():
     union = compose([base, platform])
     np.testing.assert_allclose(union.height_at([[0, 0], [1.5, 0], [1.5, 1]]), [0, 0.2, 0])
     assert union.parameters["parts"][1]["height"] == 0.2
-    tilted = compose([slope(10.0, bounds=SMALL), flat(height=0.5, bounds=[[-1, -1], [4, 4]])], mode="sum")
+    tilted = compose(
+        [slope(10.0, bounds=SMALL), flat(height=0.5, bounds=[[-1, -1], [4, 4]])], mode="sum"
+    )
     np.testing.assert_allclose(tilted.bounds, [[-1, -1], [3, 3]])
-    np.testing.assert_allclose(tilted.height_at([[2.0, 0.0]]), [0.5 + 2 * np.tan(np.radians(10))], atol=1e-12)
+    np.testing.assert_allclose(
+        tilted.height_at([[2.0, 0.0]]), [0.5 + 2 * np.tan(np.radians(10))], atol=1e-12
+    )
     moved = platform.translated([0.0, 0.0, 0.1])
     np.testing.assert_allclose(moved.height_at([[1.5, 0]]), [0.3])
 

@@ -19,7 +19,11 @@ def wavy(resolution: float = 0.1) -> Terrain:
     rng = np.random.default_rng(0)
     x = np.arange(-3.0, 3.0 + 1e-9, resolution)
     gx, gy = np.meshgrid(x, x)
-    return Terrain(grid_mesh(x, x, 0.1 * np.sin(2 * gx) * np.cos(1.5 * gy) + 0.02 * rng.standard_normal(gx.shape)))
+    return Terrain(
+        grid_mesh(
+            x, x, 0.1 * np.sin(2 * gx) * np.cos(1.5 * gy) + 0.02 * rng.standard_normal(gx.shape)
+        )
+    )
 
 
 TERRAINS = {
@@ -58,10 +62,22 @@ def test_twin_matches_mujoco_rays(name):
     xy = random_xy(terrain, 300, seed=1)
     start = terrain.height_range[1] + 1.0
     probe = model.body("probe").id
-    ray = np.array([
-        start - mujoco.mj_ray(model, data, np.array([x, y, start]), np.array([0.0, 0.0, -1.0]), None, 1, probe, None)
-        for x, y in xy
-    ])
+    ray = np.array(
+        [
+            start
+            - mujoco.mj_ray(
+                model,
+                data,
+                np.array([x, y, start]),
+                np.array([0.0, 0.0, -1.0]),
+                None,
+                1,
+                probe,
+                None,
+            )
+            for x, y in xy
+        ]
+    )
     # The twin's own interpolation is MuJoCo's (same triangulation, same placement) ...
     np.testing.assert_allclose(ray, twin.height_at(xy), atol=1e-9)
     # ... and MuJoCo's surface stays within the reported error of the mesh.
@@ -73,7 +89,10 @@ def test_twin_contacts_match_mesh_distance(name):
     terrain = TERRAINS[name]()
     model, data, twin = compiled(terrain)
     xy = random_xy(terrain, 80, seed=2)
-    points = np.c_[xy, terrain.height_at(xy) + PROBE_RADIUS + np.random.default_rng(3).uniform(0.0, 0.04, len(xy))]
+    points = np.c_[
+        xy,
+        terrain.height_at(xy) + PROBE_RADIUS + np.random.default_rng(3).uniform(0.0, 0.04, len(xy)),
+    ]
     gaps = []
     for point in points:
         data.qpos[:3] = point
@@ -81,7 +100,9 @@ def test_twin_contacts_match_mesh_distance(name):
         mujoco.mj_forward(model, data)
         gaps.append(min(contact.dist for contact in data.contact[: data.ncon]) + PROBE_RADIUS)
     # Surfaces within e of each other vertically have distance functions within e of each other.
-    assert np.max(np.abs(np.array(gaps) - terrain.signed_distance(points))) <= twin.max_error_m + 1e-6
+    assert (
+        np.max(np.abs(np.array(gaps) - terrain.signed_distance(points))) <= twin.max_error_m + 1e-6
+    )
 
 
 def test_stairs_error_closed_form():
@@ -92,7 +113,9 @@ def test_stairs_error_closed_form():
     assert twin.max_error_m == pytest.approx(rise, abs=1e-6)
     ramp_share = steps * resolution / 20.0
     assert twin.mean_error_m == pytest.approx(ramp_share * rise / 2, rel=1e-3)
-    assert twin.within_1mm_share == pytest.approx(1 - ramp_share * (1 - 1e-3 / rise), abs=ramp_share / 4)
+    assert twin.within_1mm_share == pytest.approx(
+        1 - ramp_share * (1 - 1e-3 / rise), abs=ramp_share / 4
+    )
 
 
 def test_reported_maximum_bounds_dense_samples():
@@ -125,7 +148,11 @@ def test_holes_are_filled_and_reported():
 
 def test_add_to_sets_geom_attributes():
     spec = mujoco.MjSpec()
-    geom = flat(bounds=SMALL).to_hfield(0.5).add_to(spec, friction=[0.8, 0.01, 0.001], rgba=[0.5, 0.5, 0.5, 1])
+    geom = (
+        flat(bounds=SMALL)
+        .to_hfield(0.5)
+        .add_to(spec, friction=[0.8, 0.01, 0.001], rgba=[0.5, 0.5, 0.5, 1])
+    )
     model = spec.compile()
     np.testing.assert_allclose(model.geom_friction[geom.id], [0.8, 0.01, 0.001])
     assert model.hfield_nrow[0] == 13 and model.hfield_ncol[0] == 13

@@ -35,11 +35,21 @@ def test_units_and_up_axes(tmp_path):
     terrain = stairs(rise=0.2, run=0.4, steps=3, start=0.0, bounds=SMALL)
     vertices = terrain.mesh.vertices
     # The same stairs exported by a Y-up tool in centimetres: file (x, y, z) = world (x, z, -y) * 100.
-    y_up = trimesh.Trimesh(vertices=np.c_[vertices[:, 0], vertices[:, 2], -vertices[:, 1]] * 100, faces=terrain.mesh.faces)
+    y_up = trimesh.Trimesh(
+        vertices=np.c_[vertices[:, 0], vertices[:, 2], -vertices[:, 1]] * 100,
+        faces=terrain.mesh.faces,
+    )
     y_up.export(tmp_path / "y_up_cm.obj")
     loaded = load_terrain(tmp_path / "y_up_cm.obj", unit="cm", up_axis="y")
-    np.testing.assert_allclose(loaded.height_at([[-0.5, 0.3], [0.1, -1], [0.5, 1], [1.0, 0]]), [0, 0.2, 0.4, 0.6], atol=1e-9)
-    x_up = trimesh.Trimesh(vertices=np.c_[vertices[:, 2], vertices[:, 1], -vertices[:, 0]] * 1000, faces=terrain.mesh.faces)
+    np.testing.assert_allclose(
+        loaded.height_at([[-0.5, 0.3], [0.1, -1], [0.5, 1], [1.0, 0]]),
+        [0, 0.2, 0.4, 0.6],
+        atol=1e-9,
+    )
+    x_up = trimesh.Trimesh(
+        vertices=np.c_[vertices[:, 2], vertices[:, 1], -vertices[:, 0]] * 1000,
+        faces=terrain.mesh.faces,
+    )
     x_up.export(tmp_path / "x_up_mm.ply")
     loaded = load_terrain(tmp_path / "x_up_mm.ply", unit="mm", up_axis="x")
     np.testing.assert_allclose(loaded.height_at([[0.5, 1.0], [1.0, 0.0]]), [0.4, 0.6], atol=1e-6)
@@ -56,10 +66,14 @@ def test_bad_files(tmp_path):
     (tmp_path / "junk.stl").write_text("solid nothing\nendsolid nothing\n")
     with pytest.raises(InputFileError, match="junk.stl: the file holds no triangles"):
         load_terrain(tmp_path / "junk.stl")
-    trimesh.Trimesh(vertices=[[0, 0, 0], [1, 0, np.nan], [0, 1, 0]], faces=[[0, 1, 2]], process=False).export(tmp_path / "nan.ply")
+    trimesh.Trimesh(
+        vertices=[[0, 0, 0], [1, 0, np.nan], [0, 1, 0]], faces=[[0, 1, 2]], process=False
+    ).export(tmp_path / "nan.ply")
     with pytest.raises(InputFileError, match="nan.ply: terrain mesh has non-finite vertices"):
         load_terrain(tmp_path / "nan.ply")
-    wall = trimesh.Trimesh(vertices=[[0, 0, 0], [1, 0, 0], [1, 0, 1], [0, 0, 1]], faces=[[0, 1, 2], [0, 2, 3]])
+    wall = trimesh.Trimesh(
+        vertices=[[0, 0, 0], [1, 0, 0], [1, 0, 1], [0, 0, 1]], faces=[[0, 1, 2], [0, 2, 3]]
+    )
     wall.export(tmp_path / "wall.obj")
     with pytest.raises(InputFileError, match="wall.obj: terrain mesh has no upward-facing surface"):
         load_terrain(tmp_path / "wall.obj")
@@ -76,7 +90,9 @@ def test_save_refuses_its_input_and_unknown_formats(tmp_path):
 
 def test_shipped_terrains_are_their_generators_output():
     entries = catalogue()
-    assert {"flat", "bumps", "rough_bumps", "slope", "stairs_up", "stairs_down", "rubble"} <= set(shipped_names())
+    assert {"flat", "bumps", "rough_bumps", "slope", "stairs_up", "stairs_down", "rubble"} <= set(
+        shipped_names()
+    )
     xy = np.random.default_rng(1).uniform(-10, 10, (5000, 2))
     total_bytes = 0
     for name in shipped_names():
@@ -89,15 +105,36 @@ def test_shipped_terrains_are_their_generators_output():
     assert total_bytes < 4e6
     up, down = shipped("stairs_up"), shipped("stairs_down")
     np.testing.assert_allclose(up.height_at([[-2.0, 0.0], [2.0, 0.0]]), [0.0, 1.28], atol=FLOAT32_M)
-    np.testing.assert_allclose(down.height_at([[-2.0, 0.0], [2.0, 0.0]]), [0.0, -1.28], atol=FLOAT32_M)
-    with pytest.raises(ParameterError, match="no shipped terrain 'moon'; shipped terrains are flat"):
+    np.testing.assert_allclose(
+        down.height_at([[-2.0, 0.0], [2.0, 0.0]]), [0.0, -1.28], atol=FLOAT32_M
+    )
+    with pytest.raises(
+        ParameterError, match="no shipped terrain 'moon'; shipped terrains are flat"
+    ):
         shipped("moon")
 
 
 def test_cli_make_then_info(tmp_path, capsys):
     output = tmp_path / "stairs.ply"
-    code = main(["terrain", "make", "stairs", "--rise", "0.17", "--steps", "4", "--down", "--bounds", "-3", "-2", "3", "2",
-                 "-o", str(output)])
+    code = main(
+        [
+            "terrain",
+            "make",
+            "stairs",
+            "--rise",
+            "0.17",
+            "--steps",
+            "4",
+            "--down",
+            "--bounds",
+            "-3",
+            "-2",
+            "3",
+            "2",
+            "-o",
+            str(output),
+        ]
+    )
     assert code == 0
     made = load_terrain(output)
     np.testing.assert_allclose(made.bounds, [[-3, -2], [3, 2]])
@@ -116,8 +153,33 @@ def test_cli_make_then_info(tmp_path, capsys):
 
 def test_cli_rubble_and_errors(tmp_path, capsys):
     output = tmp_path / "rubble.obj"
-    assert main(["terrain", "make", "rubble", "--block-height", "0.05", "0.05", "--region", "-1", "-1", "1", "1",
-                 "--bounds", "-2", "-2", "2", "2", "--seed", "4", "-o", str(output)]) == 0
+    assert (
+        main(
+            [
+                "terrain",
+                "make",
+                "rubble",
+                "--block-height",
+                "0.05",
+                "0.05",
+                "--region",
+                "-1",
+                "-1",
+                "1",
+                "1",
+                "--bounds",
+                "-2",
+                "-2",
+                "2",
+                "2",
+                "--seed",
+                "4",
+                "-o",
+                str(output),
+            ]
+        )
+        == 0
+    )
     assert load_terrain(output).height_range == pytest.approx((0.0, 0.05), abs=FLOAT32_M)
     capsys.readouterr()
     assert main(["terrain", "make", "stairs", "--rise", "-1", "-o", str(tmp_path / "x.ply")]) == 2
@@ -131,12 +193,18 @@ def test_summary_closed_forms():
     from physedit.terrain import slope, terrain_summary
 
     summary = terrain_summary(slope(8.0, direction_deg=90.0, bounds=SMALL))
-    assert summary["mean_slope_deg"] == pytest.approx(8.0) and summary["max_slope_deg"] == pytest.approx(8.0)
+    assert summary["mean_slope_deg"] == pytest.approx(8.0) and summary[
+        "max_slope_deg"
+    ] == pytest.approx(8.0)
     assert summary["roughness_rms_m"] < 1e-12  # a plane is its own best-fit plane
     assert summary["footprint_area_m2"] == pytest.approx(16.0)
-    assert summary["height_range_m"] == pytest.approx([-2 * np.tan(np.radians(8)), 2 * np.tan(np.radians(8))])
+    assert summary["height_range_m"] == pytest.approx(
+        [-2 * np.tan(np.radians(8)), 2 * np.tan(np.radians(8))]
+    )
     steps = terrain_summary(stairs(rise=0.2, run=1.0, steps=2, start=-1.0, bounds=SMALL))
     # Heights 0 (x < -1), 0.2 (-1 < x < 0), 0.4 (x > 0) with x uniform on [-2, 2]: var(h) = 0.0275,
     # cov(x, h) = 0.175, var(x) = 4/3; the least-squares residual variance is var(h) - cov^2 / var(x).
-    assert steps["roughness_rms_m"] == pytest.approx(np.sqrt(0.0275 - 0.175**2 * 3 / 4), rel=0.02)  # 5 cm samples
+    assert steps["roughness_rms_m"] == pytest.approx(
+        np.sqrt(0.0275 - 0.175**2 * 3 / 4), rel=0.02
+    )  # 5 cm samples
     assert steps["wall_faces"] == 4 and steps["max_wall_height_m"] == pytest.approx(0.2)

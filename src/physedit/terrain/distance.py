@@ -25,7 +25,9 @@ def _gap(value: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
     return np.maximum(np.maximum(low - value, value - high), 0.0)
 
 
-def _box_distance_squared(points: np.ndarray, box_min: np.ndarray, box_max: np.ndarray) -> np.ndarray:
+def _box_distance_squared(
+    points: np.ndarray, box_min: np.ndarray, box_max: np.ndarray
+) -> np.ndarray:
     """Squared distance from points (N, 3) to axis-aligned boxes (N, 3) [m2] (0 inside)."""
     gap = _gap(points, box_min, box_max)
     return np.einsum("ij,ij->i", gap, gap)
@@ -55,7 +57,12 @@ class NearSurface:
         """Exact distance [m] from points (N, 3) to the faces, given upper bounds (N,) [m]."""
         # No face lies above the highest vertex, so a point higher up can only find faces closer than
         # ``bound`` within a horizontal radius sqrt(bound^2 - height above it^2); likewise below.
-        clearance = np.maximum(np.maximum(points[:, 2] - self.box_max[:, 2].max(), self.box_min[:, 2].min() - points[:, 2]), 0)
+        clearance = np.maximum(
+            np.maximum(
+                points[:, 2] - self.box_max[:, 2].max(), self.box_min[:, 2].min() - points[:, 2]
+            ),
+            0,
+        )
         radius = np.sqrt(np.maximum(bound**2 - clearance**2, 0.0))
         cells = np.ceil(2 * radius[:, None] / self.grid.cell + 2).prod(axis=1)
         reached = np.cumsum(cells)
@@ -64,13 +71,19 @@ class NearSurface:
         while start < len(points):
             done = reached[start - 1] if start else 0.0
             end = max(start + 1, int(np.searchsorted(reached, done + PAIR_BUDGET, side="right")))
-            result[start:end] = self._distance_chunk(points[start:end], bound[start:end], radius[start:end])
+            result[start:end] = self._distance_chunk(
+                points[start:end], bound[start:end], radius[start:end]
+            )
             start = end
         return result
 
-    def _distance_chunk(self, points: np.ndarray, bound: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    def _distance_chunk(
+        self, points: np.ndarray, bound: np.ndarray, radius: np.ndarray
+    ) -> np.ndarray:
         grid = self.grid
-        owner, ix, iy = grid.cells_in_boxes(points[:, :2] - radius[:, None], points[:, :2] + radius[:, None])
+        owner, ix, iy = grid.cells_in_boxes(
+            points[:, :2] - radius[:, None], points[:, :2] + radius[:, None]
+        )
         cell = ix * grid.shape[1] + iy
         p = points[owner]
         low_x, low_y = grid.origin[0] + ix * grid.cell[0], grid.origin[1] + iy * grid.cell[1]
@@ -80,10 +93,15 @@ class NearSurface:
         limit = bound[owner] ** 2
         near = gap_x**2 + gap_y**2 + gap_z**2 < limit
         owner, face = grid.faces_of_cells(owner[near], cell[near])
-        near = _box_distance_squared(points[owner], self.box_min[face], self.box_max[face]) < bound[owner] ** 2
+        near = (
+            _box_distance_squared(points[owner], self.box_min[face], self.box_max[face])
+            < bound[owner] ** 2
+        )
         owner, face = owner[near], face[near]
         result = bound.copy()
         if owner.size:
-            gap = np.linalg.norm(closest_point(self.triangles[face], points[owner]) - points[owner], axis=1)
+            gap = np.linalg.norm(
+                closest_point(self.triangles[face], points[owner]) - points[owner], axis=1
+            )
             np.minimum.at(result, owner, gap)
         return result

@@ -25,7 +25,9 @@ AREA_SAMPLES = 1_000_000
 MATCH_TOLERANCE_M = 1e-3
 
 
-def _line_crossings(a: np.ndarray, b: np.ndarray, low: float, high: float) -> tuple[np.ndarray, np.ndarray]:
+def _line_crossings(
+    a: np.ndarray, b: np.ndarray, low: float, high: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Where segments a->b cross the integer level lines of a linear coordinate, ends excluded.
 
     Args:
@@ -67,7 +69,9 @@ def _overlay_vertices(terrain: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndar
     t = np.concatenate([c[1] for c in crossings])
     on_edges = start[segment] + t[:, None] * (end[segment] - start[segment])
     gx, gy = np.meshgrid(x, y)
-    return np.concatenate([np.column_stack([gx.ravel(), gy.ravel()]), vertices[np.unique(faces)], on_edges])
+    return np.concatenate(
+        [np.column_stack([gx.ravel(), gy.ravel()]), vertices[np.unique(faces)], on_edges]
+    )
 
 
 def _max_gap(terrain: Terrain, points: np.ndarray, twin_height: Callable) -> float:
@@ -94,7 +98,9 @@ def _max_gap(terrain: Terrain, points: np.ndarray, twin_height: Callable) -> flo
     return float(gap[keep].max())
 
 
-def _area_statistics(terrain: Terrain, x: np.ndarray, y: np.ndarray, twin_height: Callable) -> tuple[float, float]:
+def _area_statistics(
+    terrain: Terrain, x: np.ndarray, y: np.ndarray, twin_height: Callable
+) -> tuple[float, float]:
     """Mean gap [m] and share of area within MATCH_TOLERANCE_M, from k x k sub-cell centres per cell."""
     cells = (len(x) - 1) * (len(y) - 1)
     k = int(np.clip(np.floor(np.sqrt(AREA_SAMPLES / cells)), 1, 4))
@@ -109,7 +115,9 @@ def _area_statistics(terrain: Terrain, x: np.ndarray, y: np.ndarray, twin_height
     return float(gap.mean()), float(np.mean(gap <= MATCH_TOLERANCE_M))
 
 
-def discretisation_error(terrain: Terrain, x: np.ndarray, y: np.ndarray, twin_height: Callable) -> tuple[float, float, float]:
+def discretisation_error(
+    terrain: Terrain, x: np.ndarray, y: np.ndarray, twin_height: Callable
+) -> tuple[float, float, float]:
     """Gap between a terrain's top surface and a twin sampled at x (ncol,), y (nrow,) [m].
 
     Args:

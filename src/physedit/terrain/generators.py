@@ -13,7 +13,15 @@ import numpy as np
 import trimesh
 
 from physedit.errors import ParameterError
-from physedit.terrain.geometry import Rectangle, Span, along_direction, check_bounds, grid_axis, grid_mesh, rectilinear_mesh
+from physedit.terrain.geometry import (
+    Rectangle,
+    Span,
+    along_direction,
+    check_bounds,
+    grid_axis,
+    grid_mesh,
+    rectilinear_mesh,
+)
 from physedit.terrain.terrain import Terrain
 
 #: The default footprint [[xmin, ymin], [xmax, ymax]] [m].
@@ -24,8 +32,10 @@ BUMP_WAVES = 48
 
 def _terrain(mesh: trimesh.Trimesh, kind: str, **parameters: object) -> Terrain:
     """Wrap a generated mesh, recording how it was made (arrays become lists)."""
-    recorded = {key: np.asarray(value).tolist() if isinstance(value, (tuple, list, np.ndarray)) else value
-                for key, value in parameters.items()}
+    recorded = {
+        key: np.asarray(value).tolist() if isinstance(value, (tuple, list, np.ndarray)) else value
+        for key, value in parameters.items()
+    }
     return Terrain(mesh, name=kind, parameters={"kind": kind, **recorded})
 
 
@@ -41,8 +51,12 @@ def flat(height: float = 0.0, bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
     return _terrain(mesh, "flat", height=float(height), bounds=box)
 
 
-def slope(angle_deg: float = 10.0, direction_deg: float = 0.0, length: float | None = None,
-          bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
+def slope(
+    angle_deg: float = 10.0,
+    direction_deg: float = 0.0,
+    length: float | None = None,
+    bounds: Rectangle = DEFAULT_BOUNDS,
+) -> Terrain:
     """An inclined plane through the origin, rising along ``direction_deg``: z = tan(angle) * s.
 
     Args:
@@ -70,11 +84,19 @@ def slope(angle_deg: float = 10.0, direction_deg: float = 0.0, length: float | N
         return grid_mesh(s, local[:, 1], heights)
 
     mesh = along_direction(build, direction_deg, box)
-    return _terrain(mesh, "slope", angle_deg=float(angle_deg), direction_deg=float(direction_deg),
-                    length=length, bounds=box)
+    return _terrain(
+        mesh,
+        "slope",
+        angle_deg=float(angle_deg),
+        direction_deg=float(direction_deg),
+        length=length,
+        bounds=box,
+    )
 
 
-def _levels_along(edges: np.ndarray, levels: np.ndarray, direction_deg: float, bounds: np.ndarray) -> trimesh.Trimesh:
+def _levels_along(
+    edges: np.ndarray, levels: np.ndarray, direction_deg: float, bounds: np.ndarray
+) -> trimesh.Trimesh:
     """Piecewise-flat ground along a direction: height levels[k] between edges[k-1] and edges[k] [m].
 
     Args:
@@ -94,8 +116,15 @@ def _levels_along(edges: np.ndarray, levels: np.ndarray, direction_deg: float, b
     return along_direction(build, direction_deg, bounds)
 
 
-def stairs(rise: float = 0.16, run: float = 0.30, steps: int = 8, direction_deg: float = 0.0,
-           down: bool = False, start: float | None = None, bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
+def stairs(
+    rise: float = 0.16,
+    run: float = 0.30,
+    steps: int = 8,
+    direction_deg: float = 0.0,
+    down: bool = False,
+    start: float | None = None,
+    bounds: Rectangle = DEFAULT_BOUNDS,
+) -> Terrain:
     """A straight flight of stairs with flat treads and vertical risers, exact (no sampling).
 
     Riser k (k = 0 .. steps - 1) stands at s = start + k * run; the ground before the first riser is
@@ -113,18 +142,34 @@ def stairs(rise: float = 0.16, run: float = 0.30, steps: int = 8, direction_deg:
         bounds: Footprint [[xmin, ymin], [xmax, ymax]] [m].
     """
     if not (rise > 0 and run > 0 and int(steps) == steps and steps >= 1):
-        raise ParameterError(f"stairs need rise > 0 m, run > 0 m and steps >= 1, got {rise}, {run}, {steps}")
+        raise ParameterError(
+            f"stairs need rise > 0 m, run > 0 m and steps >= 1, got {rise}, {run}, {steps}"
+        )
     box = check_bounds(bounds)
     first = -steps * run / 2 if start is None else float(start)
     edges = first + run * np.arange(int(steps))
     levels = (-1.0 if down else 1.0) * rise * np.arange(int(steps) + 1)
     mesh = _levels_along(edges, levels, direction_deg, box)
-    return _terrain(mesh, "stairs", rise=float(rise), run=float(run), steps=int(steps),
-                    direction_deg=float(direction_deg), down=bool(down), start=first, bounds=box)
+    return _terrain(
+        mesh,
+        "stairs",
+        rise=float(rise),
+        run=float(run),
+        steps=int(steps),
+        direction_deg=float(direction_deg),
+        down=bool(down),
+        start=first,
+        bounds=box,
+    )
 
 
-def step(height: float = 0.15, length: float | None = None, direction_deg: float = 0.0,
-         position: float | None = None, bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
+def step(
+    height: float = 0.15,
+    length: float | None = None,
+    direction_deg: float = 0.0,
+    position: float | None = None,
+    bounds: Rectangle = DEFAULT_BOUNDS,
+) -> Terrain:
     """One vertical step, or a plateau (step up, then back down), exact.
 
     Args:
@@ -148,12 +193,24 @@ def step(height: float = 0.15, length: float | None = None, direction_deg: float
     else:
         edges, levels = np.array([position, position + length]), np.array([0.0, height, 0.0])
     mesh = _levels_along(edges, levels, direction_deg, box)
-    return _terrain(mesh, "step", height=float(height), length=length, direction_deg=float(direction_deg),
-                    position=float(position), bounds=box)
+    return _terrain(
+        mesh,
+        "step",
+        height=float(height),
+        length=length,
+        direction_deg=float(direction_deg),
+        position=float(position),
+        bounds=box,
+    )
 
 
-def bumps(amplitude: float = 0.1, wavelength: float = 2.0, seed: int = 0, resolution: float = 0.05,
-          bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
+def bumps(
+    amplitude: float = 0.1,
+    wavelength: float = 2.0,
+    seed: int = 0,
+    resolution: float = 0.05,
+    bounds: Rectangle = DEFAULT_BOUNDS,
+) -> Terrain:
     """Smooth random bumps: a sum of plane waves with random headings and phases, on a grid.
 
     The wavelengths spread by a factor e^(+-0.3) around ``wavelength``; the field is shifted to mean
@@ -167,9 +224,13 @@ def bumps(amplitude: float = 0.1, wavelength: float = 2.0, seed: int = 0, resolu
         bounds: Footprint [[xmin, ymin], [xmax, ymax]] [m].
     """
     if not (amplitude > 0 and wavelength > 0):
-        raise ParameterError(f"bumps need amplitude > 0 m and wavelength > 0 m, got {amplitude}, {wavelength}")
+        raise ParameterError(
+            f"bumps need amplitude > 0 m and wavelength > 0 m, got {amplitude}, {wavelength}"
+        )
     if wavelength < 3 * resolution:
-        raise ParameterError(f"bumps wavelength {wavelength} m is under 3 grid cells ({resolution} m each)")
+        raise ParameterError(
+            f"bumps wavelength {wavelength} m is under 3 grid cells ({resolution} m each)"
+        )
     box = check_bounds(bounds)
     rng = np.random.default_rng(seed)
     heading = rng.uniform(0, 2 * np.pi, BUMP_WAVES)
@@ -183,13 +244,26 @@ def bumps(amplitude: float = 0.1, wavelength: float = 2.0, seed: int = 0, resolu
     heights = np.cos(along_y) @ np.cos(along_x).T - np.sin(along_y) @ np.sin(along_x).T
     heights -= heights.mean()
     heights *= amplitude / np.abs(heights).max()
-    return _terrain(grid_mesh(x, y, heights), "bumps", amplitude=float(amplitude), wavelength=float(wavelength),
-                    seed=int(seed), resolution=float(resolution), bounds=box)
+    return _terrain(
+        grid_mesh(x, y, heights),
+        "bumps",
+        amplitude=float(amplitude),
+        wavelength=float(wavelength),
+        seed=int(seed),
+        resolution=float(resolution),
+        bounds=box,
+    )
 
 
-def rough_bumps(amplitude: float = 0.08, wavelength: float = 2.5, detail_amplitude: float = 0.03,
-                detail_wavelength: float = 0.6, seed: int = 0, resolution: float = 0.05,
-                bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
+def rough_bumps(
+    amplitude: float = 0.08,
+    wavelength: float = 2.5,
+    detail_amplitude: float = 0.03,
+    detail_wavelength: float = 0.6,
+    seed: int = 0,
+    resolution: float = 0.05,
+    bounds: Rectangle = DEFAULT_BOUNDS,
+) -> Terrain:
     """Bumps with a finer, rougher layer on top: the sum of two ``bumps`` fields on one grid (exact).
 
     Args:
@@ -204,13 +278,26 @@ def rough_bumps(amplitude: float = 0.08, wavelength: float = 2.5, detail_amplitu
         bumps(detail_amplitude, detail_wavelength, seed + 1, resolution, bounds),
     ]
     combined = compose(layers, mode="sum", resolution=resolution)
-    return _terrain(combined.mesh, "rough_bumps", amplitude=float(amplitude), wavelength=float(wavelength),
-                    detail_amplitude=float(detail_amplitude), detail_wavelength=float(detail_wavelength),
-                    seed=int(seed), resolution=float(resolution), bounds=check_bounds(bounds))
+    return _terrain(
+        combined.mesh,
+        "rough_bumps",
+        amplitude=float(amplitude),
+        wavelength=float(wavelength),
+        detail_amplitude=float(detail_amplitude),
+        detail_wavelength=float(detail_wavelength),
+        seed=int(seed),
+        resolution=float(resolution),
+        bounds=check_bounds(bounds),
+    )
 
 
-def rubble_blocks(block_height: Span = (0.02, 0.10), block_size: Span = (0.15, 0.5), density: float = 0.3,
-                  seed: int = 0, region: Rectangle = ((-4.0, -1.5), (4.0, 1.5))) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def rubble_blocks(
+    block_height: Span = (0.02, 0.10),
+    block_size: Span = (0.15, 0.5),
+    density: float = 0.3,
+    seed: int = 0,
+    region: Rectangle = ((-4.0, -1.5), (4.0, 1.5)),
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The random blocks ``rubble`` places (same arguments): lower corners (N, 2), upper corners (N, 2) [m]
     and heights (N,) [m]. Blocks are axis-aligned, may overlap, and are cut at the region's edge."""
     low_h, high_h = map(float, block_height)
@@ -222,7 +309,7 @@ def rubble_blocks(block_height: Span = (0.02, 0.10), block_size: Span = (0.15, 0
         )
     area = check_bounds(region)
     rng = np.random.default_rng(seed)
-    count = max(1, int(round(density * np.prod(area[1] - area[0]) / ((low_s + high_s) / 2) ** 2)))
+    count = max(1, int(np.rint(density * np.prod(area[1] - area[0]) / ((low_s + high_s) / 2) ** 2)))
     centre = rng.uniform(area[0], area[1], (count, 2))
     size = rng.uniform(low_s, high_s, (count, 2))
     heights = rng.uniform(low_h, high_h, count)
@@ -231,8 +318,14 @@ def rubble_blocks(block_height: Span = (0.02, 0.10), block_size: Span = (0.15, 0
     return lower, upper, heights
 
 
-def rubble(block_height=(0.02, 0.10), block_size=(0.15, 0.5), density: float = 0.3, seed: int = 0,
-           region=((-4.0, -1.5), (4.0, 1.5)), bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
+def rubble(
+    block_height=(0.02, 0.10),
+    block_size=(0.15, 0.5),
+    density: float = 0.3,
+    seed: int = 0,
+    region=((-4.0, -1.5), (4.0, 1.5)),
+    bounds: Rectangle = DEFAULT_BOUNDS,
+) -> Terrain:
     """Random rectangular blocks on level ground, exact (flat tops, vertical sides; overlaps stack to the tallest).
 
     Args:
@@ -247,16 +340,26 @@ def rubble(block_height=(0.02, 0.10), block_size=(0.15, 0.5), density: float = 0
     box = check_bounds(bounds)
     lower, upper, heights = rubble_blocks(block_height, block_size, density, seed, region)
     if np.any(lower < box[0]) or np.any(upper > box[1]):
-        raise ParameterError(f"rubble region {np.asarray(region).tolist()} must lie inside bounds {box.tolist()}")
+        raise ParameterError(
+            f"rubble region {np.asarray(region).tolist()} must lie inside bounds {box.tolist()}"
+        )
     xs = np.unique(np.r_[box[:, 0], lower[:, 0], upper[:, 0]])
     ys = np.unique(np.r_[box[:, 1], lower[:, 1], upper[:, 1]])
     levels = np.zeros((len(ys) - 1, len(xs) - 1))
     i0, i1 = np.searchsorted(xs, lower[:, 0]), np.searchsorted(xs, upper[:, 0])
     j0, j1 = np.searchsorted(ys, lower[:, 1]), np.searchsorted(ys, upper[:, 1])
     for k in np.argsort(heights):  # taller blocks last, so they win where blocks overlap
-        levels[j0[k]:j1[k], i0[k]:i1[k]] = heights[k]
-    return _terrain(rectilinear_mesh(xs, ys, levels), "rubble", block_height=block_height, block_size=block_size,
-                    density=float(density), seed=int(seed), region=region, bounds=box)
+        levels[j0[k] : j1[k], i0[k] : i1[k]] = heights[k]
+    return _terrain(
+        rectilinear_mesh(xs, ys, levels),
+        "rubble",
+        block_height=block_height,
+        block_size=block_size,
+        density=float(density),
+        seed=int(seed),
+        region=region,
+        bounds=box,
+    )
 
 
 def compose(terrains: Iterable[Terrain], mode: str = "max", resolution: float = 0.05) -> Terrain:

@@ -25,7 +25,9 @@ def check_bounds(bounds: Rectangle) -> np.ndarray:
     """Validate a footprint [[xmin, ymin], [xmax, ymax]] [m]; returns it as a (2, 2) array."""
     array = np.asarray(bounds, dtype=float)
     if array.shape != (2, 2) or not np.all(np.isfinite(array)) or np.any(array[1] <= array[0]):
-        raise ParameterError(f"bounds must be [[xmin, ymin], [xmax, ymax]] with xmin < xmax, ymin < ymax, got {bounds}")
+        raise ParameterError(
+            f"bounds must be [[xmin, ymin], [xmax, ymax]] with xmin < xmax, ymin < ymax, got {bounds}"
+        )
     return array
 
 
@@ -90,7 +92,9 @@ def rectilinear_mesh(xs: np.ndarray, ys: np.ndarray, levels: np.ndarray) -> trim
     for j in range(levels.shape[0]):
         for a, b in zip(*_runs(levels[j])):
             z = levels[j, a]
-            quads.append([[xs[a], ys[j], z], [xs[b], ys[j], z], [xs[b], ys[j + 1], z], [xs[a], ys[j + 1], z]])
+            quads.append(
+                [[xs[a], ys[j], z], [xs[b], ys[j], z], [xs[b], ys[j + 1], z], [xs[a], ys[j + 1], z]]
+            )
     quads += _walls_across_x(xs, ys, levels)
     # Walls across y: the same construction with the axes swapped, which mirrors the winding back.
     swapped = np.array(_walls_across_x(ys, xs, levels.T), dtype=float).reshape(-1, 4, 3)
@@ -101,7 +105,9 @@ def rectilinear_mesh(xs: np.ndarray, ys: np.ndarray, levels: np.ndarray) -> trim
     return mesh
 
 
-def _clip_polygon(polygon: list[np.ndarray], axis: int, limit: float, keep_below: bool) -> list[np.ndarray]:
+def _clip_polygon(
+    polygon: list[np.ndarray], axis: int, limit: float, keep_below: bool
+) -> list[np.ndarray]:
     """Sutherland-Hodgman: the part of a convex polygon on one side of the plane p[axis] = limit."""
     out = []
     for k, current in enumerate(polygon):
@@ -132,9 +138,15 @@ def crop_mesh(mesh: trimesh.Trimesh, bounds: np.ndarray) -> trimesh.Trimesh:
             polygon = _clip_polygon(polygon, axis, lo[axis], keep_below=False)
             polygon = _clip_polygon(polygon, axis, hi[axis], keep_below=True)
         if len(polygon) >= 3:
-            pieces.append(np.array([[polygon[0], polygon[k], polygon[k + 1]] for k in range(1, len(polygon) - 1)]))
+            pieces.append(
+                np.array(
+                    [[polygon[0], polygon[k], polygon[k + 1]] for k in range(1, len(polygon) - 1)]
+                )
+            )
     kept = np.concatenate(pieces).reshape(-1, 3, 3)
-    cropped = trimesh.Trimesh(vertices=kept.reshape(-1, 3), faces=np.arange(len(kept) * 3).reshape(-1, 3), process=False)
+    cropped = trimesh.Trimesh(
+        vertices=kept.reshape(-1, 3), faces=np.arange(len(kept) * 3).reshape(-1, 3), process=False
+    )
     cropped.merge_vertices()
     return cropped
 
@@ -143,7 +155,7 @@ def _rotation_z(direction_deg: float) -> np.ndarray:
     """Rotation about z by a direction [deg]; exact for multiples of 90 degrees."""
     quarter = direction_deg / 90.0
     if quarter == round(quarter):
-        cos, sin = [(1, 0), (0, 1), (-1, 0), (0, -1)][int(round(quarter)) % 4]
+        cos, sin = [(1, 0), (0, 1), (-1, 0), (0, -1)][round(quarter) % 4]
     else:
         cos, sin = np.cos(np.radians(direction_deg)), np.sin(np.radians(direction_deg))
     return np.array([[cos, -sin, 0.0], [sin, cos, 0.0], [0.0, 0.0, 1.0]])

@@ -28,11 +28,17 @@ def expand_ranges(starts: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, n
     counts = np.asarray(counts, dtype=np.int64)
     owner = np.repeat(np.arange(len(counts)), counts)
     first = np.cumsum(counts) - counts
-    value = np.arange(owner.size, dtype=np.int64) - first[owner] + np.asarray(starts, dtype=np.int64)[owner]
+    value = (
+        np.arange(owner.size, dtype=np.int64)
+        - first[owner]
+        + np.asarray(starts, dtype=np.int64)[owner]
+    )
     return owner, value
 
 
-def _triangle_touches_box(triangles: np.ndarray, centre: np.ndarray, half: np.ndarray) -> np.ndarray:
+def _triangle_touches_box(
+    triangles: np.ndarray, centre: np.ndarray, half: np.ndarray
+) -> np.ndarray:
     """Whether triangles (N, 3, 2) meet axis-aligned boxes (centre (N, 2), half-size (2,)) in the plane.
 
     Separating-axis test on the triangle's edge normals (the box axes are covered by the bounding-box
@@ -91,7 +97,9 @@ class FaceGrid:
         # grid mesh aligned with the cells each face sits in one cell, and a point on the line finds
         # the neighbour face that shares the line.
         first = np.clip(np.floor((box_min - lo) / cell + SNAP).astype(np.int64), 0, counts - 1)
-        last = np.clip(np.ceil((box_max - lo) / cell - SNAP).astype(np.int64) - 1, first, counts - 1)
+        last = np.clip(
+            np.ceil((box_max - lo) / cell - SNAP).astype(np.int64) - 1, first, counts - 1
+        )
         nx_face = last[:, 0] - first[:, 0] + 1
         ny_face = last[:, 1] - first[:, 1] + 1
         face, k = expand_ranges(np.zeros(len(box_min), dtype=np.int64), nx_face * ny_face)
@@ -102,7 +110,13 @@ class FaceGrid:
         face, cell_id = face[touches], (ix * counts[1] + iy)[touches]
         order = np.argsort(cell_id, kind="stable")
         starts = np.searchsorted(cell_id[order], np.arange(counts.prod() + 1))
-        return cls(lo.astype(float), cell.astype(float), (int(counts[0]), int(counts[1])), starts, face[order])
+        return cls(
+            lo.astype(float),
+            cell.astype(float),
+            (int(counts[0]), int(counts[1])),
+            starts,
+            face[order],
+        )
 
     def candidates(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Faces registered in the cell of each point (N, 2) [m]: those that may cover it.
@@ -129,10 +143,14 @@ class FaceGrid:
         if len(point) > len(owners[0]):
             order = np.argsort(point, kind="stable")
             point, cell_id = point[order], cell_id[order]
-        slot_owner, slot = expand_ranges(self.starts[cell_id], self.starts[cell_id + 1] - self.starts[cell_id])
+        slot_owner, slot = expand_ranges(
+            self.starts[cell_id], self.starts[cell_id + 1] - self.starts[cell_id]
+        )
         return point[slot_owner], self.faces[slot]
 
-    def cells_in_boxes(self, box_min: np.ndarray, box_max: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def cells_in_boxes(
+        self, box_min: np.ndarray, box_max: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Cells overlapping each query box, shapes (N, 2) [m]. Returns (owner, ix, iy), sorted by owner.
 
         Boxes grow by SNAP cells, as face binning lets a face poke that far into a cell unregistered.
@@ -141,13 +159,19 @@ class FaceGrid:
         box_min, box_max = box_min - SNAP * self.cell, box_max + SNAP * self.cell
         first = np.clip(np.floor((box_min - self.origin) / self.cell), 0, top).astype(np.int64)
         last = np.clip(np.floor((box_max - self.origin) / self.cell), -1, top).astype(np.int64)
-        outside = np.any(box_max < self.origin, axis=1) | np.any(box_min > self.origin + self.cell * np.array(self.shape), axis=1)
+        outside = np.any(box_max < self.origin, axis=1) | np.any(
+            box_min > self.origin + self.cell * np.array(self.shape), axis=1
+        )
         n = np.where(outside[:, None], 0, np.maximum(last - first + 1, 0))
         owner, k = expand_ranges(np.zeros(len(box_min), dtype=np.int64), n[:, 0] * n[:, 1])
         rows = np.maximum(n[owner, 1], 1)
         return owner, first[owner, 0] + k // rows, first[owner, 1] + k % rows
 
-    def faces_of_cells(self, owner: np.ndarray, cell_id: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def faces_of_cells(
+        self, owner: np.ndarray, cell_id: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Expand (owner, cell id) pairs into (owner, face) pairs, keeping the owner order."""
-        slot_owner, slot = expand_ranges(self.starts[cell_id], self.starts[cell_id + 1] - self.starts[cell_id])
+        slot_owner, slot = expand_ranges(
+            self.starts[cell_id], self.starts[cell_id + 1] - self.starts[cell_id]
+        )
         return owner[slot_owner], self.faces[slot]

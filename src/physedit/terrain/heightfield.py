@@ -82,7 +82,9 @@ class HeightField:
         """
         return interpolate(self.x, self.y, self.heights, xy)
 
-    def add_to(self, spec: mujoco.MjSpec, name: str = "terrain", **geom_attributes) -> mujoco.MjsGeom:
+    def add_to(
+        self, spec: mujoco.MjSpec, name: str = "terrain", **geom_attributes
+    ) -> mujoco.MjsGeom:
         """Add the hfield asset and a static world geom showing it to a model spec.
 
         Args:
@@ -99,7 +101,10 @@ class HeightField:
         size = [(x1 - x0) / 2, (y1 - y0) / 2, high - low if high > low else 1.0, self.base_depth]
         spec.add_hfield(name=name, size=size, nrow=nrow, ncol=ncol, userdata=self.data.ravel())
         geom = spec.worldbody.add_geom(
-            name=name, type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname=name, pos=[(x0 + x1) / 2, (y0 + y1) / 2, low]
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_HFIELD,
+            hfieldname=name,
+            pos=[(x0 + x1) / 2, (y0 + y1) / 2, low],
         )
         for key, value in geom_attributes.items():
             if not hasattr(geom, key):
@@ -124,17 +129,23 @@ def interpolate(x: np.ndarray, y: np.ndarray, heights: np.ndarray, xy: np.ndarra
     nrow, ncol = heights.shape
     slack = 1e-9
     if np.any(~((u >= -slack) & (u <= ncol - 1 + slack) & (v >= -slack) & (v <= nrow - 1 + slack))):
-        raise ParameterError(f"points outside the height field's footprint x [{x[0]:g}, {x[-1]:g}], y [{y[0]:g}, {y[-1]:g}] m")
+        raise ParameterError(
+            f"points outside the height field's footprint x [{x[0]:g}, {x[-1]:g}], y [{y[0]:g}, {y[-1]:g}] m"
+        )
     c = np.clip(np.floor(u).astype(np.int64), 0, ncol - 2)
     r = np.clip(np.floor(v).astype(np.int64), 0, nrow - 2)
     s, t = u - c, v - r
     h00, h10, h01, h11 = heights[r, c], heights[r, c + 1], heights[r + 1, c], heights[r + 1, c + 1]
     lower = s >= t  # below the diagonal (r, c) -> (r + 1, c + 1)
-    z = np.where(lower, h00 + s * (h10 - h00) + t * (h11 - h10), h00 + t * (h01 - h00) + s * (h11 - h01))
+    z = np.where(
+        lower, h00 + s * (h10 - h00) + t * (h11 - h10), h00 + t * (h01 - h00) + s * (h11 - h01)
+    )
     return z.reshape(points.shape[:-1])
 
 
-def sample_heightfield(terrain: Terrain, resolution: float = 0.05, base_depth: float = 1.0) -> HeightField:
+def sample_heightfield(
+    terrain: Terrain, resolution: float = 0.05, base_depth: float = 1.0
+) -> HeightField:
     """Sample a terrain's top surface on a regular grid over its footprint and measure the error.
 
     Args:
@@ -164,4 +175,6 @@ def sample_heightfield(terrain: Terrain, resolution: float = 0.05, base_depth: f
     for array in (x, y, heights, data):
         array.flags.writeable = False
     stats = discretisation_error(terrain, x, y, partial(interpolate, x, y, heights))
-    return HeightField(x, y, heights, data, float(base_depth), *stats, filled_share=float(holes.mean()))
+    return HeightField(
+        x, y, heights, data, float(base_depth), *stats, filled_share=float(holes.mean())
+    )

@@ -28,7 +28,9 @@ UP_AXES = {
 SAVE_FORMATS = ("ply", "stl", "obj", "off", "glb")
 
 
-def load_terrain(path: str | os.PathLike, unit: str = "m", up_axis: str = "z", name: str | None = None) -> Terrain:
+def load_terrain(
+    path: str | os.PathLike, unit: str = "m", up_axis: str = "z", name: str | None = None
+) -> Terrain:
     """Read a terrain mesh (OBJ, STL, PLY, GLB/GLTF, OFF, ...) into world metres, Z up.
 
     Args:
@@ -76,7 +78,9 @@ def save_terrain(terrain: Terrain, path: str | os.PathLike) -> Path:
     path = Path(path)
     suffix = path.suffix.lower().lstrip(".")
     if suffix not in SAVE_FORMATS:
-        raise ParameterError(f"cannot save a terrain as {path.name!r}; use one of .{', .'.join(SAVE_FORMATS)}")
+        raise ParameterError(
+            f"cannot save a terrain as {path.name!r}; use one of .{', .'.join(SAVE_FORMATS)}"
+        )
     if terrain.source is not None and Path(terrain.source).resolve() == path.resolve():
         raise ParameterError(f"refusing to overwrite the terrain's own input file {path}")
     payload = terrain.mesh.export(file_type=suffix)

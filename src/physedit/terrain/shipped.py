@@ -26,7 +26,9 @@ def catalogue(directory: Path = TERRAIN_DIR) -> dict:
     try:
         return json.loads(path.read_text())["terrains"]
     except FileNotFoundError as error:
-        raise InputFileError(path, "terrain catalogue not found (shipped terrains live in the source tree)") from error
+        raise InputFileError(
+            path, "terrain catalogue not found (shipped terrains live in the source tree)"
+        ) from error
     except (json.JSONDecodeError, KeyError) as error:
         raise InputFileError(path, f"not a terrain catalogue ({error})") from error
 
@@ -39,7 +41,9 @@ def shipped_names(directory: Path = TERRAIN_DIR) -> tuple[str, ...]:
 def _entry(name: str, directory: Path) -> dict:
     entries = catalogue(directory)
     if name not in entries:
-        raise ParameterError(f"no shipped terrain {name!r}; shipped terrains are {', '.join(entries)}")
+        raise ParameterError(
+            f"no shipped terrain {name!r}; shipped terrains are {', '.join(entries)}"
+        )
     return entries[name]
 
 
@@ -61,5 +65,7 @@ def generate_shipped(name: str, directory: Path = TERRAIN_DIR) -> Terrain:
 
 def regenerate(directory: Path = TERRAIN_DIR) -> list[Path]:
     """Rewrite every shipped mesh file from the catalogue; returns the paths written."""
-    return [save_terrain(generate_shipped(name, directory), Path(directory) / entry["file"])
-            for name, entry in catalogue(directory).items()]
+    return [
+        save_terrain(generate_shipped(name, directory), Path(directory) / entry["file"])
+        for name, entry in catalogue(directory).items()
+    ]

@@ -43,9 +43,9 @@ def terrain_summary(terrain: Terrain, hfield_resolution: float | None = None) ->
     summary = {
         "name": terrain.name,
         "file": terrain.source,
-        "faces": int(len(terrain.mesh.faces)),
-        "vertices": int(len(terrain.mesh.vertices)),
-        "upward_faces": int(len(top)),
+        "faces": len(terrain.mesh.faces),
+        "vertices": len(terrain.mesh.vertices),
+        "upward_faces": len(top),
         "wall_faces": int(walls.sum()),
         "bounds_m": terrain.bounds.tolist(),
         "height_range_m": list(terrain.height_range),
@@ -54,7 +54,9 @@ def terrain_summary(terrain: Terrain, hfield_resolution: float | None = None) ->
         "mean_slope_deg": float(np.average(tilt, weights=horizontal_area)),
         "slope_p99_deg": _weighted_percentile(tilt, horizontal_area, 0.99),
         "max_slope_deg": float(tilt.max()),
-        "max_wall_height_m": float(np.ptp(terrain.mesh.triangles[walls][:, :, 2], axis=1).max()) if walls.any() else 0.0,
+        "max_wall_height_m": float(np.ptp(terrain.mesh.triangles[walls][:, :, 2], axis=1).max())
+        if walls.any()
+        else 0.0,
         "parameters": terrain.parameters,
     }
     if hfield_resolution is not None:

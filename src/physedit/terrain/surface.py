@@ -63,13 +63,17 @@ class TopSurface:
     def empty(self) -> bool:
         return self.face_ids.size == 0
 
-    def covering(self, xy: np.ndarray, owner: np.ndarray, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def covering(
+        self, xy: np.ndarray, owner: np.ndarray, local: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """For candidate pairs (point owner, local face), whether the face covers the point and its height there."""
         row = self.table[local]
         dx, dy = xy[owner, 0] - row[:, 0], xy[owner, 1] - row[:, 1]
         u = row[:, 3] * dx + row[:, 4] * dy
         v = row[:, 5] * dx + row[:, 6] * dy
-        inside = (u >= -BARYCENTRIC_SLACK) & (v >= -BARYCENTRIC_SLACK) & (u + v <= 1 + BARYCENTRIC_SLACK)
+        inside = (
+            (u >= -BARYCENTRIC_SLACK) & (v >= -BARYCENTRIC_SLACK) & (u + v <= 1 + BARYCENTRIC_SLACK)
+        )
         z = row[:, 2] + u * row[:, 7] + v * row[:, 8]
         return inside, z
 
@@ -99,4 +103,3 @@ class TopSurface:
         height[points] = top
         face[points] = self.face_ids[local[best]]
         return Located(height, face)
-

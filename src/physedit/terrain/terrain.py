@@ -59,7 +59,9 @@ class Terrain:
             raise ParameterError("terrain mesh has no faces")
         if not np.all(np.isfinite(vertices)):
             bad = int(np.flatnonzero(~np.isfinite(vertices).all(axis=1))[0])
-            raise ParameterError(f"terrain mesh has non-finite vertices (first: vertex {bad} = {vertices[bad].tolist()})")
+            raise ParameterError(
+                f"terrain mesh has non-finite vertices (first: vertex {bad} = {vertices[bad].tolist()})"
+            )
         self._mesh = trimesh.Trimesh(vertices=vertices, faces=faces, process=False)
         self._mesh.vertices.flags.writeable = False
         triangles = vertices[faces]
@@ -69,8 +71,14 @@ class Terrain:
         self._top = TopSurface(triangles, normals)
         if self._top.empty:
             downward = int(np.sum(normals[:, 2] < -1e-6))
-            hint = f"; {downward} faces face down: is the winding flipped or the up axis wrong?" if downward else ""
-            raise ParameterError(f"terrain mesh has no upward-facing surface ({len(faces)} faces){hint}")
+            hint = (
+                f"; {downward} faces face down: is the winding flipped or the up axis wrong?"
+                if downward
+                else ""
+            )
+            raise ParameterError(
+                f"terrain mesh has no upward-facing surface ({len(faces)} faces){hint}"
+            )
         top_xy = triangles[self._top.face_ids, :, :2]
         self._bounds = np.array([top_xy.min(axis=(0, 1)), top_xy.max(axis=(0, 1))])
         self._bounds.flags.writeable = False
@@ -124,7 +132,11 @@ class Terrain:
         if missing.any() and outside != "nan":
             first = int(np.flatnonzero(missing)[0])
             (x0, y0), (x1, y1) = self._bounds
-            where = "in a hole of the footprint" if outside == "clamp" else "outside the terrain footprint"
+            where = (
+                "in a hole of the footprint"
+                if outside == "clamp"
+                else "outside the terrain footprint"
+            )
             raise ParameterError(
                 f"point (x, y) = ({xy[first, 0]:.6g}, {xy[first, 1]:.6g}) m is {where} "
                 f"x in [{x0:g}, {x1:g}], y in [{y0:g}, {y1:g}] ({int(missing.sum())} of {len(xy)} points); "
@@ -228,12 +240,16 @@ class Terrain:
 
         key = (float(resolution), float(base_depth))
         if key not in self._hfields:
-            self._hfields[key] = sample_heightfield(self, resolution=resolution, base_depth=base_depth)
+            self._hfields[key] = sample_heightfield(
+                self, resolution=resolution, base_depth=base_depth
+            )
         return self._hfields[key]
 
     def translated(self, offset: Any) -> Terrain:
         """The same terrain moved by ``offset`` (3,) [m]."""
         shift = np.asarray(offset, dtype=float).reshape(3)
-        mesh = trimesh.Trimesh(vertices=self._mesh.vertices + shift, faces=self._mesh.faces, process=False)
+        mesh = trimesh.Trimesh(
+            vertices=self._mesh.vertices + shift, faces=self._mesh.faces, process=False
+        )
         parameters = {"kind": "translated", "offset_m": shift.tolist(), "of": self.parameters}
         return Terrain(mesh, name=self.name, parameters=parameters)
