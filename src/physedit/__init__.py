@@ -11,6 +11,7 @@ from physedit.contacts import (
     transplant,
     write_constraints,
 )
+from physedit.editing import EditReport, EditResult, edit
 from physedit.errors import InputFileError, ParameterError, PhyseditError, PhyseditWarning, SolverError
 from physedit.motion import (
     Motion,
@@ -28,6 +29,8 @@ __version__ = "0.1.0"
 __all__ = [
     "CheckReport",
     "ConstraintSet",
+    "EditReport",
+    "EditResult",
     "InputFileError",
     "Motion",
     "ParameterError",
@@ -38,6 +41,7 @@ __all__ = [
     "Terrain",
     "check",
     "detect_contacts",
+    "edit",
     "forward_kinematics",
     "load_terrain",
     "point_positions",

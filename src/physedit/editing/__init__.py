@@ -2,12 +2,26 @@
 
 from physedit.editing.bspline import UniformCubicBSpline
 from physedit.editing.displacement import apply_displacement, displacement_between
+from physedit.editing.edit import SOLVERS, edit, evaluate_result
+from physedit.editing.evaluation import EditEvaluation, evaluate_edit
 from physedit.editing.jacobian import num_coordinates, point_jacobians, right_jacobian
+from physedit.editing.result import EditReport, EditResult
+from physedit.editing.samples import ConstraintSamples, EditProblem, PointSet
 
 __all__ = [
+    "SOLVERS",
+    "ConstraintSamples",
+    "EditEvaluation",
+    "EditProblem",
+    "EditReport",
+    "EditResult",
+    "PointSet",
     "UniformCubicBSpline",
     "apply_displacement",
     "displacement_between",
+    "edit",
+    "evaluate_edit",
+    "evaluate_result",
     "num_coordinates",
     "point_jacobians",
     "right_jacobian",

@@ -1,7 +1,8 @@
 """``physedit.edit``: fit a clip onto a terrain with one of the editing solvers.
 
 The glue between the stages: contacts are detected and transplanted onto the terrain (or a
-constraint set is taken as given), flattened into an EditProblem, and handed to a solver.
+constraint set is taken as given), flattened into an EditProblem (``prepare``), and handed to a
+solver.
 
 Every solver is a function with this signature (the registry maps a name to the module holding it)::
 
@@ -17,7 +18,7 @@ constraint set and the starting motion to the result.
 from __future__ import annotations
 
 import importlib
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Callable, Mapping
 
 import numpy as np
@@ -32,6 +33,8 @@ from physedit.contacts import (
     root_height_offset,
     transplant,
 )
+from physedit.editing.displacement import apply_displacement
+from physedit.editing.evaluation import EditEvaluation, evaluate_edit
 from physedit.editing.ik import minimal_rotation
 from physedit.editing.result import EditResult
 from physedit.editing.samples import ConstraintSamples, EditProblem, PointSet
@@ -53,7 +56,13 @@ def solver_function(name: str) -> Solver:
     """The ``solve`` function registered under ``name``; the error lists the solvers."""
     if name not in SOLVERS:
         raise ParameterError(f"unknown solver {name!r}; solvers are {', '.join(SOLVERS)}")
-    return importlib.import_module(SOLVERS[name]).solve
+    try:
+        module = importlib.import_module(SOLVERS[name])
+    except ModuleNotFoundError as error:
+        if error.name != SOLVERS[name]:
+            raise
+        raise ParameterError(f"solver {name!r} is not available in this installation ({SOLVERS[name]} is missing)") from None
+    return module.solve
 
 
 def edit(
@@ -85,6 +94,40 @@ def edit(
         The edited motion, the solver's report, the constraints and the starting motion.
     """
     solve = solver_function(solver)
+    prepared = prepare(motion, terrain, constraints, place=place, foot_points=foot_points)
+    result = solve(prepared.start, terrain, prepared.problem, **options)
+    return replace(result, constraints=prepared.constraints, original=prepared.start)
+
+
+@dataclass(frozen=True, eq=False)
+class Prepared:
+    """What ``edit`` hands a solver.
+
+    Attributes:
+        start: The clip after the constraints' rigid placement (the solver's "original").
+        constraints: The constraint set to keep (transplanted, or as given).
+        problem: The constraints flattened, the foot points and the initial root offset.
+    """
+
+    start: Motion
+    constraints: ConstraintSet
+    problem: EditProblem
+
+    def baseline(self) -> Motion:
+        """The start raised by the initial root offset: the clip on the terrain before any edit."""
+        joints = self.start.skeleton.num_joints
+        return apply_displacement(self.start, self.problem.root_offset, np.zeros((self.start.num_frames, joints, 3)))
+
+
+def prepare(
+    motion: Motion,
+    terrain,  # noqa: ANN001
+    constraints: ConstraintSet | None = None,
+    *,
+    place: bool = True,
+    foot_points: FootPoints | None = None,
+) -> Prepared:
+    """The first half of ``edit`` (same arguments): constraints on the terrain, flattened for a solver."""
     foot_points = foot_points or find_foot_points(motion.skeleton)
     if constraints is None:
         contacts = detect_contacts(motion, points=foot_points)
@@ -94,16 +137,35 @@ def edit(
     else:
         constraints.check_against(motion)
         start = constraints.placement.apply(motion) if constraints.placement else motion
-    offset = root_height_offset(_where_they_were(start, constraints, foot_points), constraints, motion.num_frames)
     root_offset = np.zeros((motion.num_frames, 3))
-    root_offset[:, 2] = offset
+    root_offset[:, 2] = root_height_offset(_where_they_were(start, constraints, foot_points), constraints, motion.num_frames)
     problem = EditProblem(
         samples=constraint_samples(motion.skeleton, constraints, foot_points),
         foot_points=foot_point_set(motion.skeleton, foot_points),
         root_offset=root_offset,
     )
-    result = solve(start, terrain, problem, **options)
-    return replace(result, constraints=constraints, original=start)
+    return Prepared(start, constraints, problem)
+
+
+def evaluate_result(result: EditResult, terrain, foot_points: FootPoints | None = None) -> EditEvaluation:  # noqa: ANN001
+    """The acceptance figures (physedit.editing.evaluation) of a result of ``edit``.
+
+    Measured against the result's own constraints and starting motion; the finest knot spacing is
+    the last of the report's (the whole clip for a solver that reports none).
+    """
+    if result.constraints is None or result.original is None:
+        raise ParameterError("evaluate_result needs a result of physedit.edit (with its constraints and starting motion)")
+    skeleton = result.motion.skeleton
+    foot_points = foot_points or find_foot_points(skeleton)
+    spacings = result.report.knot_spacings
+    return evaluate_edit(
+        result.original,
+        result.motion,
+        terrain,
+        constraint_samples(skeleton, result.constraints, foot_points),
+        foot_point_set(skeleton, foot_points),
+        spacings[-1] if spacings else float(result.motion.num_frames),
+    )
 
 
 def rigid_step_targets(
@@ -118,8 +180,9 @@ def rigid_step_targets(
     step's footprint (the foot's points in one run of overlapping constraints) is instead the foot's
     own shape at one frame (the middle of the frames all its points are planted), centred where
     the transplant put the footprint, turned as a rigid body from the vertical to the mean terrain
-    normal under it, and lifted just enough that no point is below its transplanted height (on
-    stairs the whole foot stands on the highest tread under it).
+    normal under it, and lifted just enough that no constrained point is below its transplanted
+    height and no other point of the foot (the toe tip) is below the terrain: on stairs the whole
+    foot stands on the highest tread under it.
 
     Args:
         constraints: Transplanted constraints (targets on the terrain).
@@ -134,20 +197,23 @@ def rigid_step_targets(
     out = targets.copy()
     for step in _steps(items):
         points = {items[i].point: i for i in step}  # a point has one target per step
-        if len(points) < 2:
-            continue
         rows = np.array(list(points.values()))
+        foot = next(iter(points)).split("_")[0]
+        others = [n for n in foot_points.of_foot(foot) if n not in points]  # e.g. the unconstrained toe tip
         first = max(items[i].first for i in rows)
         last = min(items[i].last for i in rows)
         if first > last:
             first, last = min(items[i].first for i in step), max(items[i].last for i in step)
         frame = (first + last) // 2
-        before = shape[frame, [names.index(p) for p in points]]
-        centre = before.mean(axis=0)
+        before = shape[frame, [names.index(p) for p in list(points) + others]]
+        centre = before[: len(rows)].mean(axis=0)
         turn = minimal_rotation(np.array([0.0, 0.0, 1.0]), terrain.normal_at(targets[rows, :2]).mean(axis=0))
         placed = rotations.rotate(turn, before - centre)
         placed[:, :2] += targets[rows, :2].mean(axis=0)
-        placed[:, 2] += (targets[rows, 2] - placed[:, 2]).max()
+        # Lift so no constrained point is below its transplanted height and no other point of the
+        # foot is below the terrain (a toe tip over the next stair's riser).
+        floor = np.concatenate([targets[rows, 2], terrain.height_at(placed[len(rows):, :2], outside="nan")])
+        placed[:, 2] += np.nanmax(floor - placed[:, 2])
         for point, row in zip(points, placed):
             out[[i for i in step if items[i].point == point]] = row
     return constraints.with_constraints([c.with_target(t, c.orientation_wxyz) for c, t in zip(items, out)])

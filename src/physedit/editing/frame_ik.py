@@ -57,12 +57,14 @@ class FramePoses:
         local_wxyz: Shape (F, J, 4), local rotations.
         constrained: Shape (F, J) bool, joints whose rotation the frame's constraints decided (the
             root translation counts as decided at every constrained frame).
+        errors: Shape (K,), each sample's distance from its target in the motion given, before IK [m].
     """
 
     frames: np.ndarray
     root: np.ndarray
     local_wxyz: np.ndarray
     constrained: np.ndarray
+    errors: np.ndarray
 
 
 class FrameIK:
@@ -124,6 +126,7 @@ class FrameIK:
         local = motion.rotations_wxyz[frames].copy()
         translations = None if motion.joint_translations is None else motion.joint_translations[frames]
         poses = world_poses(Motion(skeleton, motion.fps, root, local, translations))
+        errors = np.linalg.norm(samples.positions(poses, rows=slot) - samples.targets, axis=1)
         constrained = np.zeros((len(frames), skeleton.num_joints), dtype=bool)
         leg_rows = [self._leg_rows(samples, leg) for leg in self.legs]
         body = np.ones(len(samples), dtype=bool)
@@ -160,7 +163,7 @@ class FrameIK:
         if np.any(body):
             self._solve_body(samples, slot, body, root, local, translations, constrained)
         constrained[:, 0] = True
-        return FramePoses(frames, root, local, constrained)
+        return FramePoses(frames, root, local, constrained, errors)
 
     def _leg_rows(self, samples: ConstraintSamples, leg: ik.LegChain) -> np.ndarray:
         """Rows of the samples on this leg's foot (ankle or toe joint)."""

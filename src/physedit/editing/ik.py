@@ -80,18 +80,15 @@ def _frame_rotation(x0: np.ndarray, n0: np.ndarray, x1: np.ndarray, n1: np.ndarr
 
 
 def leg_plane_normals(hip: np.ndarray, knee: np.ndarray, ankle: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-    """Unit normals (N, 3) of the planes hip-knee-ankle, on the side of the knee's hinge axis.
+    """Unit normals (N, 3) of the planes hip-knee-ankle; ``fallback`` (N, 3) where the leg is straight.
 
-    ``fallback`` (N, 3) is the hinge axis in the world: it replaces the normal where the leg is
-    straight, and a normal pointing against it (a knee bent backwards, by noise or hyperextension)
-    is turned round, so the IK bends the knee the way knees bend.
+    The fallback is the knee's hinge axis in the world. A knee bent slightly backwards keeps its
+    side (turning the normal round would flip the knee through straight even for an unchanged target).
     """
-    fallback = _unit(fallback)[0]
     normal, size = _unit(np.cross(knee - hip, ankle - knee))
     lengths = np.linalg.norm(knee - hip, axis=-1) * np.linalg.norm(ankle - knee, axis=-1)
-    normal = np.where((_dot(normal, fallback) < 0)[:, None], -normal, normal)
     straight = size < 1e-4 * lengths
-    return np.where(straight[:, None], fallback, normal)
+    return np.where(straight[:, None], _unit(fallback)[0], normal)
 
 
 def two_bone_ik(
@@ -255,7 +252,7 @@ def leg_reach(skeleton: Skeleton, motion: Motion, leg: LegChain) -> tuple[float,
     l1 = np.linalg.norm(skeleton.offsets[leg.knee])
     l2 = np.linalg.norm(skeleton.offsets[leg.ankle])
     used = np.linalg.norm(pos[:, leg.ankle] - pos[:, leg.hip], axis=-1).max()
-    return float(max(abs(l1 - l2), 0.35 * (l1 + l2))), float(min(used, 0.999 * (l1 + l2)))
+    return float(max(abs(l1 - l2), 0.25 * (l1 + l2))), float(min(used, l1 + l2))
 
 
 def _poses(skeleton: Skeleton, root: np.ndarray, local_wxyz: np.ndarray, joint_translations: np.ndarray | None):

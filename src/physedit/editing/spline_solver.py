@@ -33,7 +33,7 @@ from physedit.editing.result import EditReport, EditResult
 from physedit.editing.samples import ConstraintSamples, EditProblem
 from physedit.errors import ParameterError
 from physedit.motion import rotations
-from physedit.motion.kinematics import world_poses
+from physedit.motion.kinematics import WorldPoses, world_poses
 from physedit.motion.motion import Motion
 
 SOLVER_NAME = "spline"
@@ -49,8 +49,8 @@ class SplineOptions:
     Attributes:
         tolerance_m: Constraint tolerance that ends the level hierarchy in [m].
         coarsest_spacing_s: Knot spacing of the first level in [s].
-        finest_spacing_frames: Smallest knot spacing in [frames]; default fps / 30 (4 frames at 120 fps),
-            at least 2.
+        finest_spacing_frames: Smallest knot spacing in [frames]; default fps / 32 (3.75 frames at
+            120 fps, six levels from one second), at least 2.
         fit: How a level's B-spline is fitted to the IK displacements: "mba" (multilevel B-spline
             approximation, as Lee & Shin: control points are weighted means of the data) or "lsq"
             (regularised least squares, closer per level but may overshoot between sparse data).
@@ -110,7 +110,7 @@ class SplineOptions:
     def finest_frames(self, fps: float) -> float:
         if self.finest_spacing_frames is not None:
             return float(self.finest_spacing_frames)
-        return max(2.0, fps / 30.0)
+        return max(2.0, fps / 32.0)
 
 
 def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> EditResult:  # noqa: ANN001
@@ -138,12 +138,12 @@ def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> E
     if problem.root_offset is not None:
         edited = apply_displacement(motion, problem.root_offset, np.zeros((motion.num_frames, motion.skeleton.num_joints, 3)))
     samples = problem.samples
-    edited, levels_used = _hierarchy(edited, samples, frame_ik, spacings, bases, opts, history)
+    edited, poses, levels_used = _hierarchy(edited, samples, frame_ik, spacings, bases, opts, history)
     iterations = levels_used + int(opts.final_ik)
     clearance = ConstraintSamples.empty()
     rounds = 0
     while True:
-        added = _clearance_samples(edited, terrain, problem, samples, opts)
+        added = _clearance_samples(poses, terrain, problem, samples, opts)
         if len(added) == 0:
             break
         if rounds == opts.max_clearance_rounds:
@@ -153,10 +153,15 @@ def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> E
             break
         clearance = clearance.concatenate(added)
         samples = problem.samples.concatenate(clearance)
-        edited, used = _hierarchy(edited, samples, frame_ik, refine, bases, opts, history)
+        # Only constraints near the new ones can change: a level's change reaches two knot spans from
+        # its data, and everything further away is met already (its IK displacement is zero).
+        reach = 4 * refine[0] + opts.clearance_pad_frames
+        near = np.abs(samples.frames[:, None] - np.unique(added.frames)[None, :]).min(axis=1) <= reach
+        edited, _, used = _hierarchy(edited, samples.select(near), frame_ik, refine, bases, opts, history)
+        poses = world_poses(edited)
         iterations += used + int(opts.final_ik)
         rounds += 1
-    errors = problem.samples.errors(world_poses(edited))
+    errors = problem.samples.errors(poses)
     converged = bool((errors.max(initial=0.0) <= opts.tolerance_m) and not messages)
     report = EditReport(
         solver=SOLVER_NAME,
@@ -174,7 +179,6 @@ def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> E
             "clearance_rounds": rounds,
             "clearance_samples": len(clearance),
             "final_ik": opts.final_ik,
-            "finest_spacing_frames": opts.finest_frames(motion.fps),
             "foot_orientation": opts.foot_orientation,
         },
         messages=tuple(messages),
@@ -190,26 +194,31 @@ def _hierarchy(
     bases: "_Bases",
     opts: SplineOptions,
     history: list[float],
-) -> tuple[Motion, int]:
-    """The levels of displacement maps, then the final pass; returns the motion and the levels used."""
-    if len(samples) == 0:
-        return current, 0
+) -> tuple[Motion, WorldPoses, int]:
+    """The levels of displacement maps, then the final pass.
+
+    Appends to ``history`` the largest constraint error before each level and after the last.
+
+    Returns:
+        The motion, its world poses and the number of levels used.
+    """
     used = 0
-    for level, spacing in enumerate(spacings):
-        target = frame_ik.solve(current, samples)
-        root_step, rotation_step = _fitted_displacement(current, target, spacing, bases, opts)
-        current = apply_displacement(current, root_step, rotation_step)
-        used = level + 1
-        history.append(float(samples.errors(world_poses(current)).max()))
-        if history[-1] <= opts.tolerance_m:
-            break
-    if opts.final_ik:
-        target = frame_ik.solve(current, samples, exact=True)
-        blend = opts.blend_frames if opts.blend_frames is not None else 2 * opts.finest_frames(current.fps)
-        root_step, rotation_step = _blended_correction(current, target, blend)
-        current = apply_displacement(current, root_step, rotation_step)
-        history.append(float(samples.errors(world_poses(current)).max()))
-    return current, used
+    if len(samples):
+        for spacing in spacings:
+            target = frame_ik.solve(current, samples)
+            history.append(float(target.errors.max()))
+            if history[-1] <= opts.tolerance_m:
+                break
+            current = _fitted_displacement(current, target, spacing, bases, opts).apply(current)
+            used += 1
+        if opts.final_ik:
+            target = frame_ik.solve(current, samples, exact=True)
+            blend = opts.blend_frames if opts.blend_frames is not None else 2 * opts.finest_frames(current.fps)
+            current = _blended_correction(current, target, blend).apply(current)
+    poses = world_poses(current)
+    if len(samples):
+        history.append(float(samples.errors(poses).max()))
+    return current, poses, used
 
 
 class _Bases:
@@ -226,55 +235,71 @@ class _Bases:
         return self._by_spacing[spacing]
 
 
-def _displacement_at(current: Motion, target: FramePoses) -> np.ndarray:
-    """Shape (F, 3 + 3J): root translation change, then each joint's rotation vector, at the frames."""
+@dataclass(frozen=True)
+class _Step:
+    """A displacement map on the joints it touches (the others, most of the body, stay as they are).
+
+    joints: Shape (A,); root: Shape (T, 3) in [m]; rotvecs: Shape (T, A, 3) in [rad].
+    """
+
+    joints: np.ndarray
+    root: np.ndarray
+    rotvecs: np.ndarray
+
+    @classmethod
+    def from_columns(cls, joints: np.ndarray, values: np.ndarray) -> "_Step":
+        """From values (T, 3 + 3A): root translation, then each joint's rotation vector."""
+        return cls(joints, values[:, :3], values[:, 3:].reshape(len(values), len(joints), 3))
+
+    def apply(self, motion: Motion) -> Motion:
+        """As displacement.apply_displacement (q <- q exp(d)), computed on the touched joints only."""
+        local = motion.rotations_wxyz.copy()
+        local[:, self.joints] = rotations.normalize(rotations.multiply(local[:, self.joints], rotations.exp(self.rotvecs)))
+        return motion.with_arrays(root_translation=motion.root_translation + self.root, rotations_wxyz=local)
+
+
+def _touched(target: FramePoses) -> np.ndarray:
+    """The joints some frame's constraints decide (the root always)."""
+    return np.flatnonzero(target.constrained.any(axis=0))
+
+
+def _displacement_at(current: Motion, target: FramePoses, joints: np.ndarray) -> np.ndarray:
+    """Shape (F, 3 + 3A): root translation change, then each joint's rotation vector, at the frames."""
     root = target.root - current.root_translation[target.frames]
-    relative = rotations.multiply(rotations.conjugate(current.rotations_wxyz[target.frames]), target.local_wxyz)
+    before = current.rotations_wxyz[np.ix_(target.frames, joints)]
+    relative = rotations.multiply(rotations.conjugate(before), target.local_wxyz[:, joints])
     return np.concatenate([root, rotations.log(relative).reshape(len(root), -1)], axis=1)
 
 
-def _column_groups(target: FramePoses) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(rows of target.frames, displacement columns) per group of joints constrained on the same frames."""
-    constrained = target.constrained
-    patterns, group = np.unique(constrained.T, axis=0, return_inverse=True)
+def _column_mask(target: FramePoses, joints: np.ndarray) -> np.ndarray:
+    """Shape (F, 3 + 3A): which displacement values are data (the root translation with the root)."""
+    decided = np.repeat(target.constrained[:, joints], 3, axis=1)
+    return np.concatenate([np.repeat(target.constrained[:, :1], 3, axis=1), decided], axis=1)
+
+
+def _column_groups(mask: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(data rows, columns) per group of columns that are data on the same rows."""
+    patterns, group = np.unique(mask.T, axis=0, return_inverse=True)
     group = group.reshape(-1)
-    out = []
-    for index, pattern in enumerate(patterns):
-        if not pattern.any():
-            continue
-        joints = np.flatnonzero(group == index)
-        columns = np.concatenate([np.arange(3 + 3 * j, 6 + 3 * j) for j in joints])
-        if 0 in joints:  # the root's rotation travels with the root translation
-            columns = np.concatenate([[0, 1, 2], columns])
-        out.append((np.flatnonzero(pattern), columns))
-    return out
-
-
-def _split(displacement: np.ndarray, joints: int) -> tuple[np.ndarray, np.ndarray]:
-    return displacement[:, :3], displacement[:, 3:].reshape(len(displacement), joints, 3)
+    return [(np.flatnonzero(p), np.flatnonzero(group == i)) for i, p in enumerate(patterns) if p.any()]
 
 
 def _fitted_displacement(
     current: Motion, target: FramePoses, spacing: float, bases: _Bases, opts: SplineOptions
-) -> tuple[np.ndarray, np.ndarray]:
+) -> _Step:
     """One level: B-splines of knot spacing ``spacing`` fitted to the IK displacements, on all frames."""
-    data = _displacement_at(current, target)
+    joints = _touched(target)
+    data = _displacement_at(current, target, joints)
+    mask = _column_mask(target, joints)
     spline, basis = bases(spacing)
-    mask = _column_mask(target)
     if opts.fit == "mba":
         controls = mba_controls(basis[target.frames], data, mask)
     else:
         controls = np.zeros((spline.num_controls, data.shape[1]))
-        for rows, columns in _column_groups(target):
+        for rows, columns in _column_groups(mask):
             values = data[np.ix_(rows, columns)]
             controls[:, columns] = spline.fit(target.frames[rows], values, opts.regularization, opts.smoothness)
-    return _split(np.asarray(basis @ controls), current.skeleton.num_joints)
-
-
-def _column_mask(target: FramePoses) -> np.ndarray:
-    """Shape (F, 3 + 3J): which displacement values are data (root translation with the root)."""
-    joints = np.repeat(target.constrained, 3, axis=1)
-    return np.concatenate([joints[:, :3], joints], axis=1)
+    return _Step.from_columns(joints, np.asarray(basis @ controls))
 
 
 def mba_controls(basis: sp.csr_matrix, values: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
@@ -308,16 +333,18 @@ def _fade(x: np.ndarray) -> np.ndarray:
     return 1.0 - x * x * (3.0 - 2.0 * x)
 
 
-def _blended_correction(current: Motion, target: FramePoses, width: float) -> tuple[np.ndarray, np.ndarray]:
+def _blended_correction(current: Motion, target: FramePoses, width: float) -> _Step:
     """The final pass: the IK correction exactly at constrained frames, faded out over ``width`` frames.
 
     Between constrained frames a and b a frame t gets c(a) f((t-a)/w) (1-u) + c(b) f((b-t)/w) u, with
     f = 1 - smoothstep and u = smoothstep((t-a)/(b-a)): the correction and its slope are continuous.
+    Each group of values is blended between the frames that decide it.
     """
-    data = _displacement_at(current, target)
+    joints = _touched(target)
+    data = _displacement_at(current, target, joints)
     frames = np.arange(current.num_frames)
     full = np.zeros((current.num_frames, data.shape[1]))
-    for rows, columns in _column_groups(target):
+    for rows, columns in _column_groups(_column_mask(target, joints)):
         known = target.frames[rows]
         values = data[np.ix_(rows, columns)]
         right = np.searchsorted(known, frames)  # first known frame >= t
@@ -331,41 +358,56 @@ def _blended_correction(current: Motion, target: FramePoses, width: float) -> tu
         weight_left = np.where(has_left, _fade((frames - a) / width) * (1.0 - u), 0.0)
         weight_right = np.where(has_right, _fade((b - frames) / width) * u, 0.0)
         blended = (
-            weight_left[:, None] * values[np.maximum(left, 0)] + weight_right[:, None] * values[np.minimum(right, len(known) - 1)]
+            weight_left[:, None] * values[np.maximum(left, 0)]
+            + weight_right[:, None] * values[np.minimum(right, len(known) - 1)]
         )
         blended[exact] = values[right[exact]]
         full[:, columns] = blended
-    return _split(full, current.skeleton.num_joints)
+    return _Step.from_columns(joints, full)
 
 
 def _clearance_samples(
-    edited: Motion, terrain, problem: EditProblem, samples: ConstraintSamples, opts: SplineOptions  # noqa: ANN001
+    poses: WorldPoses, terrain, problem: EditProblem, samples: ConstraintSamples, opts: SplineOptions  # noqa: ANN001
 ) -> ConstraintSamples:
     """Targets lifting every foot point that is below the terrain (and a few frames around) above it.
 
-    Points already constrained at a frame are left to their constraint.
+    Points already constrained at a frame are left to their constraint. The targets of one foot keep
+    the foot's shape: a foot with nothing constrained at a frame is lifted straight up as a whole, by
+    what its lowest point needs (all its points get targets); a point whose foot has another point
+    constrained is lifted by turning it about the nearest such point (the toe tip about the planted
+    ball), keeping its distance from it.
     """
     points = problem.foot_points
-    positions = points.positions(world_poses(edited))  # (T, P, 3)
+    positions = points.positions(poses)  # (T, P, 3)
     height = terrain.vertical_distance(positions)  # (T, P), positive above
-    below = height < -opts.penetration_tolerance_m
-    taken = np.zeros_like(below)
+    taken = np.zeros(height.shape, dtype=bool)
     index = {name: i for i, name in enumerate(points.names)}
     for name, frame in zip(samples.names, samples.frames):
         if name in index:
             taken[frame, index[name]] = True
-    below &= ~taken
+    below = (height < -opts.penetration_tolerance_m) & ~taken
     if not below.any():
         return ConstraintSamples.empty()
-    pad = opts.clearance_pad_frames
     near = below.copy()
-    for shift in range(1, pad + 1):
+    for shift in range(1, opts.clearance_pad_frames + 1):
         near[shift:] |= below[:-shift]
         near[:-shift] |= below[shift:]
     near &= ~taken
-    frames, which = np.nonzero(near)
+    feet, foot = np.unique([name.split("_")[0] for name in points.names], return_inverse=True)
+    of_foot = foot[None, :] == np.arange(len(feet))[:, None]  # (F, P)
+    free = ~np.any(taken[:, None, :] & of_foot[None], axis=2)  # (T, F): nothing of the foot constrained
+    lift = np.where(near, np.maximum(opts.clearance_m - height, 0.0), 0.0)
+    foot_lift = np.max(np.where(of_foot[None], lift[:, None, :], 0.0), axis=2)  # (T, F)
+    foot_near = np.any(near[:, None, :] & of_foot[None], axis=2)
+    whole = (foot_near & free)[:, foot] & ~taken  # every point of a free foot that needs lifting
+    chosen = whole | (near & ~free[:, foot])
+    frames, which = np.nonzero(chosen)
     lifted = positions[frames, which].copy()
-    lifted[:, 2] += np.maximum(opts.clearance_m - height[frames, which], 0.0)
+    lifted[:, 2] += np.where(whole[frames, which], foot_lift[frames, foot[which]], lift[frames, which])
+    pivot = _pivots(foot, positions, taken)[frames, which]
+    turn = pivot >= 0
+    if np.any(turn):
+        lifted[turn] = _raised_about(positions[frames[turn], pivot[turn]], positions[frames[turn], which[turn]], lifted[turn, 2])
     first = int(samples.constraint.max()) + 1 if len(samples) else 0
     return ConstraintSamples(
         tuple(points.names[w] for w in which),
@@ -376,3 +418,29 @@ def _clearance_samples(
         np.full((len(frames), 4), np.nan),
         first + np.arange(len(frames)),
     )
+
+
+def _pivots(foot: np.ndarray, positions: np.ndarray, taken: np.ndarray) -> np.ndarray:
+    """Shape (T, P): per frame and point, the nearest other constrained point of the same foot, or -1."""
+    same = (foot[:, None] == foot[None, :]) & ~np.eye(len(foot), dtype=bool)  # (P, P)
+    distance = np.linalg.norm(positions[:, :, None] - positions[:, None, :], axis=-1)  # (T, P, P)
+    distance = np.where(same[None] & taken[:, None, :], distance, np.inf)
+    nearest = np.argmin(distance, axis=2)
+    return np.where(np.isfinite(np.min(distance, axis=2)), nearest, -1)
+
+
+def _raised_about(centre: np.ndarray, point: np.ndarray, height: np.ndarray) -> np.ndarray:
+    """Points (N, 3) turned up about ``centre`` in their vertical plane until at ``height`` [m]
+    (or as high as their distance allows), never lowered, their distance kept."""
+    arm = point - centre
+    radius = np.linalg.norm(arm, axis=1)
+    across = np.linalg.norm(arm[:, :2], axis=1)
+    heading = arm[:, :2] / np.maximum(across, 1e-12)[:, None]
+    elevation = np.maximum(
+        np.arctan2(arm[:, 2], across),
+        np.arcsin(np.clip((height - centre[:, 2]) / np.maximum(radius, 1e-12), -1.0, 1.0)),
+    )
+    out = np.empty_like(point)
+    out[:, :2] = centre[:, :2] + heading * (radius * np.cos(elevation))[:, None]
+    out[:, 2] = centre[:, 2] + radius * np.sin(elevation)
+    return out

@@ -1,0 +1,173 @@
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from physedit import ParameterError, edit, read_bvh
+from physedit.contacts import Constraint, ConstraintSet, constraints_from_contacts, detect_contacts, find_foot_points
+from physedit.editing import spline_solver
+from physedit.editing.edit import constraint_samples, evaluate_result, foot_point_set, prepare
+from physedit.editing.evaluation import (
+    PENETRATION_LIMIT_MM,
+    PLANTED_LIMIT_MM,
+    SLIDE_LIMIT_MM,
+    high_frequency_energy,
+    rotation_jerk,
+)
+from physedit.editing.samples import ConstraintSamples, EditProblem
+from physedit.motion import rotations, world_poses
+from physedit.terrain import flat, shipped
+
+DATA = Path(__file__).parent / "data"
+#: The jerk ratio (RMS, edited / original) the spline solver stays within on the bundled clips: the
+#: stairs ask for much larger leg motions (feet lifted a riser higher) than the bumps.
+JERK_FACTOR = {"bumps": 2.0, "stairs_up": 3.0}
+#: Largest share of the change's spectral energy above 1 / (finest knot spacing).
+HIGH_FREQUENCY_SHARE = 0.01
+
+
+@pytest.fixture(scope="module")
+def clips():
+    return {name: read_bvh(DATA / f"{name}.bvh") for name in ("02_01-walk", "09_01-run", "07_12-brisk_walk")}
+
+
+@pytest.fixture(scope="module")
+def terrains():
+    return {name: shipped(name) for name in ("bumps", "stairs_up")}
+
+
+@pytest.fixture(scope="module")
+def results(clips, terrains):
+    return {(clip, terrain): edit(clips[clip], terrains[terrain]) for clip, terrain in CASES}
+
+
+CASES = [("02_01-walk", "bumps"), ("02_01-walk", "stairs_up"), ("07_12-brisk_walk", "stairs_up"), ("09_01-run", "bumps")]
+
+
+@pytest.mark.parametrize(("clip", "terrain"), CASES)
+def test_edit_meets_the_acceptance_figures(results, terrains, clip, terrain):
+    result = results[clip, terrain]
+    figures = evaluate_result(result, terrains[terrain])
+    assert len(result.constraints) > 4
+    assert figures.planted_error_max_mm <= PLANTED_LIMIT_MM
+    assert figures.penetration_max_mm <= PENETRATION_LIMIT_MM
+    assert figures.slide_max_mm <= SLIDE_LIMIT_MM
+    assert figures.jerk_ratio_rms <= JERK_FACTOR[terrain]
+    assert figures.hf_fraction_of_change <= HIGH_FREQUENCY_SHARE
+    # The clip really moved onto the terrain: the feet went up the stairs / over the bumps.
+    assert figures.root_change_max_mm > 50
+    assert result.report.converged and result.report.solver == "spline"
+
+
+def test_planted_points_sit_on_the_terrain(results, terrains):
+    # Independent of the constraint bookkeeping: in flat-foot frames of the edited walk over bumps
+    # the heel and ball are as high above the terrain as they were above the capture floor.
+    result = results["02_01-walk", "bumps"]
+    contacts = detect_contacts(result.original)
+    feet = find_foot_points(result.motion.skeleton)
+    points = foot_point_set(result.motion.skeleton, feet)
+    edited = points.positions(world_poses(result.motion))
+    original = points.positions(world_poses(result.original))
+    names = list(points.names)
+    for phase in contacts.phases:
+        if phase.kind != "flat" or phase.last - phase.first < 20:
+            continue
+        for point in phase.points:
+            k = names.index(point)
+            middle = (phase.first + phase.last) // 2
+            above_terrain = terrains["bumps"].vertical_distance(edited[middle, k])
+            above_floor = original[middle, k, 2] - contacts.ground.height_at(original[middle, k, :2])
+            assert abs(above_terrain - above_floor) < 0.03
+
+
+def test_identity_when_the_constraints_are_where_the_feet_are(clips):
+    walk = clips["07_12-brisk_walk"]
+    constraints = constraints_from_contacts(walk, detect_contacts(walk))
+    feet = find_foot_points(walk.skeleton)
+    # Make every target exactly where its point is, so nothing needs to change.
+    samples = constraint_samples(walk.skeleton, constraints, feet)
+    exact = ConstraintSamples(
+        samples.names, samples.frames, samples.joints, samples.offsets,
+        samples.positions(world_poses(walk)), samples.orientations_wxyz, samples.constraint,
+    )
+    problem = EditProblem(exact, foot_point_set(walk.skeleton, feet))
+    result = spline_solver.solve(walk, flat(-1.0), problem)
+    change = rotations.angle_between(walk.rotations_wxyz, result.motion.rotations_wxyz)
+    assert change.max() < 1e-5  # a knee the clip holds straight is where the IK is most sensitive
+    np.testing.assert_allclose(result.motion.root_translation, walk.root_translation, atol=1e-9)
+
+
+def test_a_hand_constraint_is_met_by_full_body_ik(clips):
+    walk = clips["02_01-walk"]
+    skeleton = walk.skeleton
+    hand = skeleton.index("LeftHand")
+    target = world_poses(walk).positions[120, hand] + [0.0, 0.08, 0.12]
+    constraints = ConstraintSet(walk.fps, (Constraint("LeftHand", "LeftHand", 115, 125, target),))
+    result = edit(walk, flat(-1.0), constraints)
+    reached = world_poses(result.motion).positions[115:126, hand]
+    assert np.linalg.norm(reached - target, axis=1).max() < 2e-3
+    # The change fades with distance from the constraint (at the scale of the coarsest knot spacing, 1 s).
+    change = rotations.angle_between(walk.rotations_wxyz, result.motion.rotations_wxyz).sum(axis=1)
+    assert change[115:126].min() > 0.05
+    assert change[:5].max() < 0.5 * change[115:126].mean() and change[-5:].max() < 0.5 * change[115:126].mean()
+
+
+def test_swing_foot_clears_a_ridge_it_would_clip(clips):
+    # A 4 cm ridge across the path: the planted feet are moved onto it where they land, and every
+    # swing frame that passes over it is lifted clear.
+    from physedit.terrain import step
+
+    walk = clips["02_01-walk"]
+    ridge = step(height=0.04, length=0.5)
+    result = edit(walk, ridge)
+    figures = evaluate_result(result, ridge)
+    assert figures.penetration_max_mm <= PENETRATION_LIMIT_MM
+    assert figures.planted_error_max_mm <= PLANTED_LIMIT_MM
+    assert result.report.details["clearance_rounds"] >= 1
+
+
+def test_the_report_is_json_and_counts_the_levels(results):
+    report = results["02_01-walk", "bumps"].report
+    document = json.loads(json.dumps(report.to_dict()))
+    assert document["solver"] == "spline" and document["levels"] == report.levels >= 3
+    spacings = document["knot_spacings_frames"]
+    np.testing.assert_allclose(np.array(spacings[:-1]) / np.array(spacings[1:]), 2.0)
+    assert len(document["constraints"]["errors_m"]) == len(report.constraint_frames)
+    assert max(document["constraints"]["errors_m"]) == pytest.approx(report.max_error_m)
+    per_frame = report.frame_errors_m(results["02_01-walk", "bumps"].motion.num_frames)
+    assert per_frame.max() == pytest.approx(report.max_error_m)
+
+
+def test_unknown_options_are_refused_with_the_valid_ones(clips):
+    with pytest.raises(ParameterError, match="valid: .*tolerance_m"):
+        edit(clips["09_01-run"], flat(), tolerance=1e-3)
+    with pytest.raises(ParameterError, match="foot_orientation"):
+        edit(clips["09_01-run"], flat(), foot_orientation="sideways")
+    with pytest.raises(ParameterError, match="solvers are"):
+        edit(clips["09_01-run"], flat(), solver="magic")
+
+
+def test_prepare_gives_rigid_foot_targets(clips, terrains):
+    # Heel and ball targets of one step are as far apart as the foot's heel and ball.
+    walk = clips["02_01-walk"]
+    prepared = prepare(walk, terrains["bumps"])
+    skeleton = walk.skeleton
+    length = np.linalg.norm(skeleton.offsets[skeleton.index("LeftToeBase")])
+    for c in prepared.constraints:
+        if c.point == "left_heel":
+            balls = [b for b in prepared.constraints if b.point == "left_ball" and b.first <= c.last + 1 and b.last >= c.first - 1]
+            for b in balls:
+                assert np.linalg.norm(b.target - c.target) == pytest.approx(length, abs=2e-3)
+
+
+def test_evaluation_measures_known_cases(clips):
+    walk = clips["02_01-walk"]
+    np.testing.assert_allclose(rotation_jerk(walk), rotation_jerk(walk.copy()))
+    t = np.arange(600)
+    smooth = np.sin(2 * np.pi * t / 300.0)[:, None]
+    noise = np.random.default_rng(0).normal(size=(600, 1))
+    high, total = high_frequency_energy(smooth, 1 / 8)
+    assert high / total < 1e-6
+    high, total = high_frequency_energy(noise, 1 / 8)
+    assert 0.6 < high / total < 0.9  # white noise: about 1 - 2/8 of its energy is above 1/8 cycle per frame
