@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 from physedit.errors import ParameterError
 from physedit.terrain import (
+    GENERATORS,
     bumps,
     compose,
     flat,
@@ -190,3 +193,14 @@ def test_walkable_defaults():
 def test_bad_parameters(make, message):
     with pytest.raises(ParameterError, match=message):
         make()
+
+
+@pytest.mark.parametrize("kind", sorted(GENERATORS))
+def test_parameters_remake_the_terrain(kind):
+    extra = {"region": ((-2, -1), (2, 1))} if kind == "rubble" else {}
+    terrain = GENERATORS[kind](bounds=SMALL, **extra)
+    record = dict(terrain.parameters)
+    assert record.pop("kind") == kind and terrain.name == kind
+    again = GENERATORS[kind](**json.loads(json.dumps(record)))  # survives JSON
+    np.testing.assert_array_equal(again.mesh.vertices, terrain.mesh.vertices)
+    np.testing.assert_array_equal(again.mesh.faces, terrain.mesh.faces)

@@ -2,6 +2,7 @@
 
 from physedit.terrain.generators import (
     DEFAULT_BOUNDS,
+    GENERATORS,
     bumps,
     compose,
     flat,
@@ -20,6 +21,7 @@ from physedit.terrain.terrain import Terrain
 
 __all__ = [
     "DEFAULT_BOUNDS",
+    "GENERATORS",
     "HeightField",
     "Terrain",
     "bumps",

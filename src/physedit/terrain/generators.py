@@ -7,7 +7,9 @@ parameters in ``Terrain.parameters``, so it can be made again.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import functools
+import inspect
+from collections.abc import Callable, Iterable
 
 import numpy as np
 import trimesh
@@ -30,15 +32,37 @@ DEFAULT_BOUNDS = ((-10.0, -10.0), (10.0, 10.0))
 BUMP_WAVES = 48
 
 
-def _terrain(mesh: trimesh.Trimesh, kind: str, **parameters: object) -> Terrain:
-    """Wrap a generated mesh, recording how it was made (arrays become lists)."""
-    recorded = {
-        key: np.asarray(value).tolist() if isinstance(value, (tuple, list, np.ndarray)) else value
-        for key, value in parameters.items()
-    }
-    return Terrain(mesh, name=kind, parameters={"kind": kind, **recorded})
+def _recorded(generator: Callable[..., Terrain]) -> Callable[..., Terrain]:
+    """Name the terrain a generator makes after it and record the call in ``Terrain.parameters``.
+
+    All arguments are recorded, defaults included (tuples and arrays as lists), so the call can be
+    made again from the record (``GENERATORS[record["kind"]](**rest)``).
+    """
+    signature = inspect.signature(generator)
+
+    @functools.wraps(generator)
+    def make(*args: object, **kwargs: object) -> Terrain:
+        call = signature.bind(*args, **kwargs)
+        call.apply_defaults()
+        terrain = generator(*args, **kwargs)
+        terrain.name = generator.__name__
+        terrain.parameters = {
+            "kind": generator.__name__,
+            **{key: _plain(value) for key, value in call.arguments.items()},
+        }
+        return terrain
+
+    return make
 
 
+def _plain(value: object) -> object:
+    """JSON-ready: sequences and arrays become (nested) lists, numpy scalars Python numbers."""
+    if isinstance(value, (tuple, list, np.ndarray, np.generic)):
+        return np.asarray(value).tolist()
+    return value
+
+
+@_recorded
 def flat(height: float = 0.0, bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
     """Level ground.
 
@@ -48,9 +72,10 @@ def flat(height: float = 0.0, bounds: Rectangle = DEFAULT_BOUNDS) -> Terrain:
     """
     box = check_bounds(bounds)
     mesh = grid_mesh(box[:, 0], box[:, 1], np.full((2, 2), float(height)))
-    return _terrain(mesh, "flat", height=float(height), bounds=box)
+    return Terrain(mesh)
 
 
+@_recorded
 def slope(
     angle_deg: float = 10.0,
     direction_deg: float = 0.0,
@@ -84,14 +109,7 @@ def slope(
         return grid_mesh(s, local[:, 1], heights)
 
     mesh = along_direction(build, direction_deg, box)
-    return _terrain(
-        mesh,
-        "slope",
-        angle_deg=float(angle_deg),
-        direction_deg=float(direction_deg),
-        length=length,
-        bounds=box,
-    )
+    return Terrain(mesh)
 
 
 def _levels_along(
@@ -116,6 +134,7 @@ def _levels_along(
     return along_direction(build, direction_deg, bounds)
 
 
+@_recorded
 def stairs(
     rise: float = 0.16,
     run: float = 0.30,
@@ -150,19 +169,10 @@ def stairs(
     edges = first + run * np.arange(int(steps))
     levels = (-1.0 if down else 1.0) * rise * np.arange(int(steps) + 1)
     mesh = _levels_along(edges, levels, direction_deg, box)
-    return _terrain(
-        mesh,
-        "stairs",
-        rise=float(rise),
-        run=float(run),
-        steps=int(steps),
-        direction_deg=float(direction_deg),
-        down=bool(down),
-        start=first,
-        bounds=box,
-    )
+    return Terrain(mesh)
 
 
+@_recorded
 def step(
     height: float = 0.15,
     length: float | None = None,
@@ -193,17 +203,10 @@ def step(
     else:
         edges, levels = np.array([position, position + length]), np.array([0.0, height, 0.0])
     mesh = _levels_along(edges, levels, direction_deg, box)
-    return _terrain(
-        mesh,
-        "step",
-        height=float(height),
-        length=length,
-        direction_deg=float(direction_deg),
-        position=float(position),
-        bounds=box,
-    )
+    return Terrain(mesh)
 
 
+@_recorded
 def bumps(
     amplitude: float = 0.1,
     wavelength: float = 2.0,
@@ -244,17 +247,10 @@ def bumps(
     heights = np.cos(along_y) @ np.cos(along_x).T - np.sin(along_y) @ np.sin(along_x).T
     heights -= heights.mean()
     heights *= amplitude / np.abs(heights).max()
-    return _terrain(
-        grid_mesh(x, y, heights),
-        "bumps",
-        amplitude=float(amplitude),
-        wavelength=float(wavelength),
-        seed=int(seed),
-        resolution=float(resolution),
-        bounds=box,
-    )
+    return Terrain(grid_mesh(x, y, heights))
 
 
+@_recorded
 def rough_bumps(
     amplitude: float = 0.08,
     wavelength: float = 2.5,
@@ -277,18 +273,7 @@ def rough_bumps(
         bumps(amplitude, wavelength, seed, resolution, bounds),
         bumps(detail_amplitude, detail_wavelength, seed + 1, resolution, bounds),
     ]
-    combined = compose(layers, mode="sum", resolution=resolution)
-    return _terrain(
-        combined.mesh,
-        "rough_bumps",
-        amplitude=float(amplitude),
-        wavelength=float(wavelength),
-        detail_amplitude=float(detail_amplitude),
-        detail_wavelength=float(detail_wavelength),
-        seed=int(seed),
-        resolution=float(resolution),
-        bounds=check_bounds(bounds),
-    )
+    return compose(layers, mode="sum", resolution=resolution)
 
 
 def rubble_blocks(
@@ -318,6 +303,7 @@ def rubble_blocks(
     return lower, upper, heights
 
 
+@_recorded
 def rubble(
     block_height=(0.02, 0.10),
     block_size=(0.15, 0.5),
@@ -350,16 +336,7 @@ def rubble(
     j0, j1 = np.searchsorted(ys, lower[:, 1]), np.searchsorted(ys, upper[:, 1])
     for k in np.argsort(heights):  # taller blocks last, so they win where blocks overlap
         levels[j0[k] : j1[k], i0[k] : i1[k]] = heights[k]
-    return _terrain(
-        rectilinear_mesh(xs, ys, levels),
-        "rubble",
-        block_height=block_height,
-        block_size=block_size,
-        density=float(density),
-        seed=int(seed),
-        region=region,
-        bounds=box,
-    )
+    return Terrain(rectilinear_mesh(xs, ys, levels))
 
 
 def compose(terrains: Iterable[Terrain], mode: str = "max", resolution: float = 0.05) -> Terrain:
@@ -377,10 +354,10 @@ def compose(terrains: Iterable[Terrain], mode: str = "max", resolution: float = 
     parts = list(terrains)
     if len(parts) < 2:
         raise ParameterError(f"compose needs at least two terrains, got {len(parts)}")
-    recorded = {"mode": mode, "parts": [part.parameters for part in parts]}
+    recorded = {"kind": "compose", "mode": mode, "parts": [part.parameters for part in parts]}
     if mode == "max":
         mesh = trimesh.util.concatenate([part.mesh for part in parts])
-        return _terrain(mesh, "compose", **recorded)
+        return Terrain(mesh, name="compose", parameters=recorded)
     if mode != "sum":
         raise ParameterError(f"compose mode must be 'max' or 'sum', got {mode!r}")
     low = np.max([part.bounds[0] for part in parts], axis=0)
@@ -390,7 +367,8 @@ def compose(terrains: Iterable[Terrain], mode: str = "max", resolution: float = 
     x, y = grid_axis(low[0], high[0], resolution), grid_axis(low[1], high[1], resolution)
     points = np.stack(np.meshgrid(x, y), axis=-1)
     heights = sum(part.height_at(points) for part in parts)
-    return _terrain(grid_mesh(x, y, heights), "compose", resolution=float(resolution), **recorded)
+    recorded["resolution"] = float(resolution)
+    return Terrain(grid_mesh(x, y, heights), name="compose", parameters=recorded)
 
 
 #: The generators by kind name (``physedit terrain make KIND``); compose takes terrains, so it is not here.
