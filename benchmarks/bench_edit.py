@@ -33,9 +33,17 @@ ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared" / "mocap"
 #: The walking, running and stepping clips of ../shared/mocap (not the jump or the punches).
 CLIPS = (
-    "02_01-walk", "07_01-walk", "08_01-walk", "07_04-slow_walk", "07_12-brisk_walk",
-    "09_12-navigate_walk_forward_backward_sideways", "02_03-run_jog", "09_01-run",
-    "03_01-walk_on_uneven_terrain", "03_02-walk_on_uneven_terrain", "03_03-walk_on_uneven_terrain_long",
+    "02_01-walk",
+    "07_01-walk",
+    "08_01-walk",
+    "07_04-slow_walk",
+    "07_12-brisk_walk",
+    "09_12-navigate_walk_forward_backward_sideways",
+    "02_03-run_jog",
+    "09_01-run",
+    "03_01-walk_on_uneven_terrain",
+    "03_02-walk_on_uneven_terrain",
+    "03_03-walk_on_uneven_terrain_long",
 )
 TERRAINS = ("flat", "bumps", "rough_bumps", "slope", "stairs_up", "stairs_down", "rubble")
 TIMING_FRAMES = 1200
@@ -46,7 +54,7 @@ def clip_paths(names: list[str]) -> list[Path]:
     return [p for name in names if (p := folder / f"{name}.bvh").exists()]
 
 
-def evaluate_motion(result, motion, terrain):  # noqa: ANN001, ANN201
+def evaluate_motion(result, motion, terrain):
     """The acceptance figures of ``motion`` in place of the result's edited one."""
     return evaluate_result(replace(result, motion=motion), terrain)
 
@@ -73,7 +81,8 @@ def main() -> None:
             prepared = prepare(motion, terrain)
             result = replace(
                 solver_function(args.solver)(prepared.start, terrain, prepared.problem),
-                constraints=prepared.constraints, original=prepared.start,
+                constraints=prepared.constraints,
+                original=prepared.start,
             )
             figures = evaluate_result(result, terrain)
             base = evaluate_motion(result, prepared.baseline(), terrain)
@@ -90,7 +99,7 @@ def main() -> None:
             )
     if rows:
         passed = sum(f.passed for f, _, _ in rows)
-        med = lambda values: statistics.median(values)  # noqa: E731
+        med = lambda values: statistics.median(values)
         print(
             f"\n{passed}/{len(rows)} cases pass (planted <= 2 mm, penetration <= 2 mm, slide <= 5 mm). Medians: "
             f"planted {med([f.planted_error_max_mm for f, _, _ in rows]):.2f} mm (baseline "

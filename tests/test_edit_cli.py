@@ -20,7 +20,9 @@ def _hierarchy(path: Path) -> list[list[str | float]]:
     lines = path.read_text().splitlines()
     out = []
     for line in lines[: lines.index("MOTION")]:
-        out.append([float(w) if w.replace(".", "").replace("-", "").isdigit() else w for w in line.split()])
+        out.append(
+            [float(w) if w.replace(".", "").replace("-", "").isdigit() else w for w in line.split()]
+        )
     return out
 
 
@@ -37,12 +39,17 @@ def test_edit_writes_a_clip_with_the_input_layout(edited):
     assert code == 0
     # Same hierarchy: joint names, offsets in the file's CMU units, channel layout.
     written, read = _hierarchy(out), _hierarchy(CLIP)
-    assert [[w for w in line if isinstance(w, str)] for line in written] == [[w for w in line if isinstance(w, str)] for line in read]
-    numbers = lambda lines: np.array([w for line in lines for w in line if isinstance(w, float)])  # noqa: E731
+    assert [[w for w in line if isinstance(w, str)] for line in written] == [
+        [w for w in line if isinstance(w, str)] for line in read
+    ]
+    numbers = lambda lines: np.array([w for line in lines for w in line if isinstance(w, float)])
     np.testing.assert_allclose(numbers(written), numbers(read), atol=1e-4)
     source, result = read_bvh(CLIP), read_bvh(out)
     assert result.num_frames == source.num_frames and result.fps == pytest.approx(source.fps)
-    assert result.skeleton.layout.unit == "cmu" and result.skeleton.channels == source.skeleton.channels
+    assert (
+        result.skeleton.layout.unit == "cmu"
+        and result.skeleton.channels == source.skeleton.channels
+    )
 
 
 def test_edited_clip_stands_on_the_terrain(edited):
@@ -69,14 +76,31 @@ def test_edited_clip_stands_on_the_terrain(edited):
 
 def test_edit_with_a_constraint_file(tmp_path):
     motion = read_bvh(CLIP)
-    constraints = prepare(motion, shipped("slope")).constraints  # transplanted, one rigid footprint per step
+    constraints = prepare(
+        motion, shipped("slope")
+    ).constraints  # transplanted, one rigid footprint per step
     path = tmp_path / "c.json"
     write_constraints(constraints, path)
     out, report = tmp_path / "out.bvh", tmp_path / "r.json"
-    code = main(["edit", str(CLIP), "--terrain", "slope", "--constraints", str(path), "-o", str(out), "--report", str(report)])
+    code = main(
+        [
+            "edit",
+            str(CLIP),
+            "--terrain",
+            "slope",
+            "--constraints",
+            str(path),
+            "-o",
+            str(out),
+            "--report",
+            str(report),
+        ]
+    )
     document = json.loads(report.read_text())
     assert code == 0
-    assert len(document["solver"]["constraints"]["frames"]) == sum(c.last - c.first + 1 for c in constraints)
+    assert len(document["solver"]["constraints"]["frames"]) == sum(
+        c.last - c.first + 1 for c in constraints
+    )
     assert document["evaluation"]["planted_error_max_mm"] <= 2.0
     # The file's targets were used as they are: the edited ankle is on the heel target.
     target = next(c for c in constraints if c.point == "left_heel" and c.last - c.first > 30)
@@ -87,10 +111,27 @@ def test_edit_with_a_constraint_file(tmp_path):
 
 def test_solver_options_pass_through_and_bad_ones_fail_cleanly(tmp_path, capsys):
     out = tmp_path / "o.bvh"
-    assert main(["edit", str(CLIP), "--terrain", "flat", "-o", str(out), "--option", "foot_orientation=keep",
-                 "--option", "max_clearance_rounds=3"]) == 0
+    assert (
+        main(
+            [
+                "edit",
+                str(CLIP),
+                "--terrain",
+                "flat",
+                "-o",
+                str(out),
+                "--option",
+                "foot_orientation=keep",
+                "--option",
+                "max_clearance_rounds=3",
+            ]
+        )
+        == 0
+    )
     assert out.exists()
-    assert main(["edit", str(CLIP), "--terrain", "flat", "-o", str(out), "--option", "speed=11"]) == 2
+    assert (
+        main(["edit", str(CLIP), "--terrain", "flat", "-o", str(out), "--option", "speed=11"]) == 2
+    )
     assert "unknown option(s) speed" in capsys.readouterr().err
 
 

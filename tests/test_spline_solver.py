@@ -5,7 +5,13 @@ import numpy as np
 import pytest
 
 from physedit import ParameterError, edit, read_bvh
-from physedit.contacts import Constraint, ConstraintSet, constraints_from_contacts, detect_contacts, find_foot_points
+from physedit.contacts import (
+    Constraint,
+    ConstraintSet,
+    constraints_from_contacts,
+    detect_contacts,
+    find_foot_points,
+)
 from physedit.editing import spline_solver
 from physedit.editing.edit import constraint_samples, evaluate_result, foot_point_set, prepare
 from physedit.editing.evaluation import (
@@ -29,7 +35,10 @@ HIGH_FREQUENCY_SHARE = 0.01
 
 @pytest.fixture(scope="module")
 def clips():
-    return {name: read_bvh(DATA / f"{name}.bvh") for name in ("02_01-walk", "09_01-run", "07_12-brisk_walk")}
+    return {
+        name: read_bvh(DATA / f"{name}.bvh")
+        for name in ("02_01-walk", "09_01-run", "07_12-brisk_walk")
+    }
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +51,12 @@ def results(clips, terrains):
     return {(clip, terrain): edit(clips[clip], terrains[terrain]) for clip, terrain in CASES}
 
 
-CASES = [("02_01-walk", "bumps"), ("02_01-walk", "stairs_up"), ("07_12-brisk_walk", "stairs_up"), ("09_01-run", "bumps")]
+CASES = [
+    ("02_01-walk", "bumps"),
+    ("02_01-walk", "stairs_up"),
+    ("07_12-brisk_walk", "stairs_up"),
+    ("09_01-run", "bumps"),
+]
 
 
 @pytest.mark.parametrize(("clip", "terrain"), CASES)
@@ -77,7 +91,9 @@ def test_planted_points_sit_on_the_terrain(results, terrains):
             k = names.index(point)
             middle = (phase.first + phase.last) // 2
             above_terrain = terrains["bumps"].vertical_distance(edited[middle, k])
-            above_floor = original[middle, k, 2] - contacts.ground.height_at(original[middle, k, :2])
+            above_floor = original[middle, k, 2] - contacts.ground.height_at(
+                original[middle, k, :2]
+            )
             assert abs(above_terrain - above_floor) < 0.03
 
 
@@ -88,8 +104,13 @@ def test_identity_when_the_constraints_are_where_the_feet_are(clips):
     # Make every target exactly where its point is, so nothing needs to change.
     samples = constraint_samples(walk.skeleton, constraints, feet)
     exact = ConstraintSamples(
-        samples.names, samples.frames, samples.joints, samples.offsets,
-        samples.positions(world_poses(walk)), samples.orientations_wxyz, samples.constraint,
+        samples.names,
+        samples.frames,
+        samples.joints,
+        samples.offsets,
+        samples.positions(world_poses(walk)),
+        samples.orientations_wxyz,
+        samples.constraint,
     )
     problem = EditProblem(exact, foot_point_set(walk.skeleton, feet))
     result = spline_solver.solve(walk, flat(-1.0), problem)
@@ -110,7 +131,10 @@ def test_a_hand_constraint_is_met_by_full_body_ik(clips):
     # The change fades with distance from the constraint (at the scale of the coarsest knot spacing, 1 s).
     change = rotations.angle_between(walk.rotations_wxyz, result.motion.rotations_wxyz).sum(axis=1)
     assert change[115:126].min() > 0.05
-    assert change[:5].max() < 0.5 * change[115:126].mean() and change[-5:].max() < 0.5 * change[115:126].mean()
+    assert (
+        change[:5].max() < 0.5 * change[115:126].mean()
+        and change[-5:].max() < 0.5 * change[115:126].mean()
+    )
 
 
 def test_swing_foot_clears_a_ridge_it_would_clip(clips):
@@ -156,7 +180,11 @@ def test_prepare_gives_rigid_foot_targets(clips, terrains):
     length = np.linalg.norm(skeleton.offsets[skeleton.index("LeftToeBase")])
     for c in prepared.constraints:
         if c.point == "left_heel":
-            balls = [b for b in prepared.constraints if b.point == "left_ball" and b.first <= c.last + 1 and b.last >= c.first - 1]
+            balls = [
+                b
+                for b in prepared.constraints
+                if b.point == "left_ball" and b.first <= c.last + 1 and b.last >= c.first - 1
+            ]
             for b in balls:
                 assert np.linalg.norm(b.target - c.target) == pytest.approx(length, abs=2e-3)
 
@@ -170,4 +198,6 @@ def test_evaluation_measures_known_cases(clips):
     high, total = high_frequency_energy(smooth, 1 / 8)
     assert high / total < 1e-6
     high, total = high_frequency_energy(noise, 1 / 8)
-    assert 0.6 < high / total < 0.9  # white noise: about 1 - 2/8 of its energy is above 1/8 cycle per frame
+    assert (
+        0.6 < high / total < 0.9
+    )  # white noise: about 1 - 2/8 of its energy is above 1/8 cycle per frame

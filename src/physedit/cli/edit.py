@@ -20,23 +20,51 @@ REPORT_FORMAT_VERSION = 1
 
 
 def add_parser(subcommands: argparse._SubParsersAction) -> None:
-    parser = subcommands.add_parser("edit", help="fit a clip onto a terrain (planted feet on it, no foot below it)")
+    parser = subcommands.add_parser(
+        "edit", help="fit a clip onto a terrain (planted feet on it, no foot below it)"
+    )
     parser.add_argument("clip", help="BVH file")
-    parser.add_argument("--terrain", required=True, help="a shipped terrain's name (e.g. stairs_up) or a mesh file")
-    parser.add_argument("-o", "--output", required=True, help="the edited clip (BVH, same skeleton, channels and unit)")
-    parser.add_argument("--constraints", help="constraint file (JSON) to keep instead of the detected, transplanted contacts")
-    parser.add_argument("--report", help="write the solver's report and the acceptance figures to this JSON file")
-    parser.add_argument("--solver", choices=sorted(SOLVERS), default="spline", help="editing solver (default spline)")
     parser.add_argument(
-        "--no-place", dest="place", action="store_false",
+        "--terrain", required=True, help="a shipped terrain's name (e.g. stairs_up) or a mesh file"
+    )
+    parser.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="the edited clip (BVH, same skeleton, channels and unit)",
+    )
+    parser.add_argument(
+        "--constraints",
+        help="constraint file (JSON) to keep instead of the detected, transplanted contacts",
+    )
+    parser.add_argument(
+        "--report", help="write the solver's report and the acceptance figures to this JSON file"
+    )
+    parser.add_argument(
+        "--solver",
+        choices=sorted(SOLVERS),
+        default="spline",
+        help="editing solver (default spline)",
+    )
+    parser.add_argument(
+        "--no-place",
+        dest="place",
+        action="store_false",
         help="keep the clip where it is (default: lay its path along +x through the origin, across the terrain's features)",
     )
     parser.add_argument(
-        "--option", action="append", default=[], metavar="NAME=VALUE",
+        "--option",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
         help="a solver option, e.g. --option foot_orientation=keep (repeatable; values are JSON or plain text)",
     )
-    parser.add_argument("--unit", choices=sorted(UNITS), help="the file's length unit (default: detect)")
-    parser.add_argument("--up-axis", choices=("y", "z"), default="y", help="the file's up axis (default y)")
+    parser.add_argument(
+        "--unit", choices=sorted(UNITS), help="the file's length unit (default: detect)"
+    )
+    parser.add_argument(
+        "--up-axis", choices=("y", "z"), default="y", help="the file's up axis (default y)"
+    )
     parser.set_defaults(handler=run)
 
 
@@ -60,12 +88,21 @@ def _same_file(a: str, b: str) -> bool:
 
 def run(args: argparse.Namespace) -> int:
     for output in filter(None, (args.output, args.report)):
-        if _same_file(output, args.clip) or (args.constraints and _same_file(output, args.constraints)):
+        if _same_file(output, args.clip) or (
+            args.constraints and _same_file(output, args.constraints)
+        ):
             raise ParameterError(f"{output} is an input file; write the output to a new file")
     motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis)
     terrain = load_terrain_spec(args.terrain)
     constraints = read_constraints(args.constraints) if args.constraints else None
-    result = edit(motion, terrain, constraints, solver=args.solver, place=args.place, **solver_options(args.option))
+    result = edit(
+        motion,
+        terrain,
+        constraints,
+        solver=args.solver,
+        place=args.place,
+        **solver_options(args.option),
+    )
     figures = evaluate_result(result, terrain)
     write_bvh(result.motion, args.output)
     report = result.report

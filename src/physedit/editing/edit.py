@@ -18,8 +18,8 @@ constraint set and the starting motion to the result.
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
-from typing import Callable, Mapping
 
 import numpy as np
 
@@ -61,13 +61,15 @@ def solver_function(name: str) -> Solver:
     except ModuleNotFoundError as error:
         if error.name != SOLVERS[name]:
             raise
-        raise ParameterError(f"solver {name!r} is not available in this installation ({SOLVERS[name]} is missing)") from None
+        raise ParameterError(
+            f"solver {name!r} is not available in this installation ({SOLVERS[name]} is missing)"
+        ) from None
     return module.solve
 
 
 def edit(
     motion: Motion,
-    terrain,  # noqa: ANN001  (physedit.terrain.Terrain)
+    terrain,
     constraints: ConstraintSet | None = None,
     solver: str = "spline",
     *,
@@ -116,12 +118,14 @@ class Prepared:
     def baseline(self) -> Motion:
         """The start raised by the initial root offset: the clip on the terrain before any edit."""
         joints = self.start.skeleton.num_joints
-        return apply_displacement(self.start, self.problem.root_offset, np.zeros((self.start.num_frames, joints, 3)))
+        return apply_displacement(
+            self.start, self.problem.root_offset, np.zeros((self.start.num_frames, joints, 3))
+        )
 
 
 def prepare(
     motion: Motion,
-    terrain,  # noqa: ANN001
+    terrain,
     constraints: ConstraintSet | None = None,
     *,
     place: bool = True,
@@ -138,7 +142,9 @@ def prepare(
         constraints.check_against(motion)
         start = constraints.placement.apply(motion) if constraints.placement else motion
     root_offset = np.zeros((motion.num_frames, 3))
-    root_offset[:, 2] = root_height_offset(_where_they_were(start, constraints, foot_points), constraints, motion.num_frames)
+    root_offset[:, 2] = root_height_offset(
+        _where_they_were(start, constraints, foot_points), constraints, motion.num_frames
+    )
     problem = EditProblem(
         samples=constraint_samples(motion.skeleton, constraints, foot_points),
         foot_points=foot_point_set(motion.skeleton, foot_points),
@@ -147,14 +153,18 @@ def prepare(
     return Prepared(start, constraints, problem)
 
 
-def evaluate_result(result: EditResult, terrain, foot_points: FootPoints | None = None) -> EditEvaluation:  # noqa: ANN001
+def evaluate_result(
+    result: EditResult, terrain, foot_points: FootPoints | None = None
+) -> EditEvaluation:
     """The acceptance figures (physedit.editing.evaluation) of a result of ``edit``.
 
     Measured against the result's own constraints and starting motion; the finest knot spacing is
     the last of the report's (the whole clip for a solver that reports none).
     """
     if result.constraints is None or result.original is None:
-        raise ParameterError("evaluate_result needs a result of physedit.edit (with its constraints and starting motion)")
+        raise ParameterError(
+            "evaluate_result needs a result of physedit.edit (with its constraints and starting motion)"
+        )
     skeleton = result.motion.skeleton
     foot_points = foot_points or find_foot_points(skeleton)
     spacings = result.report.knot_spacings
@@ -169,7 +179,10 @@ def evaluate_result(result: EditResult, terrain, foot_points: FootPoints | None 
 
 
 def rigid_step_targets(
-    constraints: ConstraintSet, start: Motion, foot_points: FootPoints, terrain  # noqa: ANN001
+    constraints: ConstraintSet,
+    start: Motion,
+    foot_points: FootPoints,
+    terrain,
 ) -> ConstraintSet:
     """Transplanted foot targets made rigid per step, so one foot can meet all of them at once.
 
@@ -199,7 +212,9 @@ def rigid_step_targets(
         points = {items[i].point: i for i in step}  # a point has one target per step
         rows = np.array(list(points.values()))
         foot = next(iter(points)).split("_")[0]
-        others = [n for n in foot_points.of_foot(foot) if n not in points]  # e.g. the unconstrained toe tip
+        others = [
+            n for n in foot_points.of_foot(foot) if n not in points
+        ]  # e.g. the unconstrained toe tip
         first = max(items[i].first for i in rows)
         last = min(items[i].last for i in rows)
         if first > last:
@@ -207,19 +222,27 @@ def rigid_step_targets(
         frame = (first + last) // 2
         before = shape[frame, [names.index(p) for p in list(points) + others]]
         centre = before[: len(rows)].mean(axis=0)
-        turn = minimal_rotation(np.array([0.0, 0.0, 1.0]), terrain.normal_at(targets[rows, :2]).mean(axis=0))
+        turn = minimal_rotation(
+            np.array([0.0, 0.0, 1.0]), terrain.normal_at(targets[rows, :2]).mean(axis=0)
+        )
         placed = rotations.rotate(turn, before - centre)
         placed[:, :2] += targets[rows, :2].mean(axis=0)
         # Lift so no constrained point is below its transplanted height and no other point of the
         # foot is below the terrain (a toe tip over the next stair's riser).
-        floor = np.concatenate([targets[rows, 2], terrain.height_at(placed[len(rows):, :2], outside="nan")])
+        floor = np.concatenate(
+            [targets[rows, 2], terrain.height_at(placed[len(rows) :, :2], outside="nan")]
+        )
         placed[:, 2] += np.nanmax(floor - placed[:, 2])
         for point, row in zip(points, placed):
             out[[i for i in step if items[i].point == point]] = row
-    return constraints.with_constraints([c.with_target(t, c.orientation_wxyz) for c, t in zip(items, out)])
+    return constraints.with_constraints(
+        [c.with_target(t, c.orientation_wxyz) for c, t in zip(items, out)]
+    )
 
 
-def _where_they_were(start: Motion, constraints: ConstraintSet, foot_points: FootPoints) -> ConstraintSet:
+def _where_they_were(
+    start: Motion, constraints: ConstraintSet, foot_points: FootPoints
+) -> ConstraintSet:
     """The constraints with each target replaced by where its point was in ``start`` (median over
     the constraint's frames): the source that root_height_offset measures the terrain's lift from."""
     items = list(constraints)
@@ -228,7 +251,10 @@ def _where_they_were(start: Motion, constraints: ConstraintSet, foot_points: Foo
     names = sorted({c.point for c in items})
     positions = point_positions(start, names, foot_points)
     return constraints.with_constraints(
-        [c.with_target(np.median(positions[c.first : c.last + 1, names.index(c.point)], axis=0)) for c in items]
+        [
+            c.with_target(np.median(positions[c.first : c.last + 1, names.index(c.point)], axis=0))
+            for c in items
+        ]
     )
 
 
@@ -264,7 +290,9 @@ def foot_point_set(skeleton: Skeleton, foot_points: FootPoints) -> PointSet:
     )
 
 
-def constraint_samples(skeleton: Skeleton, constraints: ConstraintSet, foot_points: FootPoints) -> ConstraintSamples:
+def constraint_samples(
+    skeleton: Skeleton, constraints: ConstraintSet, foot_points: FootPoints
+) -> ConstraintSamples:
     """A constraint set flattened to one sample per constrained frame.
 
     A foot point ("left_heel") on its usual joint takes its offset from ``foot_points``; any other
@@ -274,11 +302,16 @@ def constraint_samples(skeleton: Skeleton, constraints: ConstraintSet, foot_poin
     if not items:
         return ConstraintSamples.empty()
     offsets = [
-        foot_points[c.point].offset if c.point in foot_points and foot_points[c.point].joint == c.joint else (0.0, 0.0, 0.0)
+        foot_points[c.point].offset
+        if c.point in foot_points and foot_points[c.point].joint == c.joint
+        else (0.0, 0.0, 0.0)
         for c in items
     ]
     orientations = np.array(
-        [c.orientation_wxyz if c.orientation_wxyz is not None else np.full(4, np.nan) for c in items]
+        [
+            c.orientation_wxyz if c.orientation_wxyz is not None else np.full(4, np.nan)
+            for c in items
+        ]
     )
     return ConstraintSamples.from_ranges(
         [c.point for c in items],

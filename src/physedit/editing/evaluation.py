@@ -67,18 +67,18 @@ class EditEvaluation:
         return {**asdict(self), "passed": self.passed}
 
 
-def planted_errors(poses, samples: ConstraintSamples) -> np.ndarray:  # noqa: ANN001
+def planted_errors(poses, samples: ConstraintSamples) -> np.ndarray:
     """Shape (K,), distance of each constrained sample from its target in [m]."""
     return samples.errors(poses)
 
 
-def penetration_depths(poses, foot_points: PointSet, terrain) -> np.ndarray:  # noqa: ANN001
+def penetration_depths(poses, foot_points: PointSet, terrain) -> np.ndarray:
     """Shape (T, P): how far each foot point is below the terrain in [m] (0 when above)."""
     heights = terrain.vertical_distance(foot_points.positions(poses))
     return np.maximum(-heights, 0.0)
 
 
-def slides(poses, samples: ConstraintSamples) -> np.ndarray:  # noqa: ANN001
+def slides(poses, samples: ConstraintSamples) -> np.ndarray:
     """Shape (C,), per constraint the largest distance its point moves from its first-frame position [m]."""
     if not len(samples):
         return np.zeros(0)
@@ -135,7 +135,7 @@ def _unwrapped_rotations(motion: Motion) -> np.ndarray:
 def evaluate_edit(
     original: Motion,
     edited: Motion,
-    terrain,  # noqa: ANN001  (physedit.terrain.Terrain or anything with vertical_distance)
+    terrain,
     samples: ConstraintSamples,
     foot_points: PointSet,
     finest_spacing_frames: float,
@@ -155,7 +155,10 @@ def evaluate_edit(
     depth = penetration_depths(poses, foot_points, terrain)
     slide = slides(poses, samples)
     jerk_edit, jerk_orig = rotation_jerk(edited), rotation_jerk(original)
-    frame_jerk_edit, frame_jerk_orig = np.linalg.norm(jerk_edit, axis=1), np.linalg.norm(jerk_orig, axis=1)
+    frame_jerk_edit, frame_jerk_orig = (
+        np.linalg.norm(jerk_edit, axis=1),
+        np.linalg.norm(jerk_orig, axis=1),
+    )
     root_change, joint_change = displacement_between(original, edited)
     cutoff = 1.0 / finest_spacing_frames
     change_high, change_total = high_frequency_energy(joint_change, cutoff)

@@ -83,13 +83,15 @@ class FrameIK:
         self,
         original: Motion,
         foot_points: PointSet,
-        terrain=None,  # noqa: ANN001
+        terrain=None,
         foot_orientation: str = "terrain",
         body_iterations: int = 30,
         reach_smoothing_frames: int = 15,
     ):
         if foot_orientation not in FOOT_ORIENTATIONS:
-            raise ParameterError(f"foot_orientation must be one of {FOOT_ORIENTATIONS}, got {foot_orientation!r}")
+            raise ParameterError(
+                f"foot_orientation must be one of {FOOT_ORIENTATIONS}, got {foot_orientation!r}"
+            )
         if foot_orientation == "terrain" and terrain is None:
             raise ParameterError('foot_orientation="terrain" needs a terrain')
         self.skeleton = original.skeleton
@@ -99,11 +101,15 @@ class FrameIK:
         self.reach_smoothing_frames = int(reach_smoothing_frames)
         self.legs = legs_from_points(self.skeleton, foot_points)
         poses = world_poses(original)
-        self.original_feet = poses.orientations_wxyz[:, [leg.ankle for leg in self.legs]]  # (T, L, 4)
+        self.original_feet = poses.orientations_wxyz[
+            :, [leg.ankle for leg in self.legs]
+        ]  # (T, L, 4)
         self.reach = [ik.leg_reach(self.skeleton, original, leg) for leg in self.legs]
         self.knee_axes = [
             ik.knee_axis_in_thigh(
-                poses.positions[:, leg.hip], poses.positions[:, leg.knee], poses.positions[:, leg.ankle],
+                poses.positions[:, leg.hip],
+                poses.positions[:, leg.knee],
+                poses.positions[:, leg.ankle],
                 poses.orientations_wxyz[:, leg.hip],
             )
             for leg in self.legs
@@ -124,7 +130,9 @@ class FrameIK:
         frames, slot = np.unique(samples.frames, return_inverse=True)
         root = motion.root_translation[frames].copy()
         local = motion.rotations_wxyz[frames].copy()
-        translations = None if motion.joint_translations is None else motion.joint_translations[frames]
+        translations = (
+            None if motion.joint_translations is None else motion.joint_translations[frames]
+        )
         poses = world_poses(Motion(skeleton, motion.fps, root, local, translations))
         errors = np.linalg.norm(samples.positions(poses, rows=slot) - samples.targets, axis=1)
         constrained = np.zeros((len(frames), skeleton.num_joints), dtype=bool)
@@ -132,25 +140,44 @@ class FrameIK:
         body = np.ones(len(samples), dtype=bool)
         for rows in leg_rows:
             body[rows] = False
-        feet = [self._foot_pose(samples, slot, frames, poses, k, rows) for k, rows in enumerate(leg_rows)]
+        feet = [
+            self._foot_pose(samples, slot, frames, poses, k, rows)
+            for k, rows in enumerate(leg_rows)
+        ]
         hips = np.stack([poses.positions[:, leg.hip] for leg in self.legs], axis=1)
         targets = np.stack([foot.ankle for foot in feet], axis=1)
         active = np.stack([foot.active for foot in feet], axis=1)
         low = np.array([r[0] for r in self.reach])
         high = np.array([r[1] for r in self.reach])
-        shift = _spread(ik.root_offsets_for_reach(hips, targets, active, high, low), frames, self.reach_smoothing_frames)
+        shift = _spread(
+            ik.root_offsets_for_reach(hips, targets, active, high, low),
+            frames,
+            self.reach_smoothing_frames,
+        )
         root += shift
         # The root only translates, so every joint moves with it; the legs are separate branches,
         # so one leg's IK leaves the other's poses as they are.
-        moved = WorldPoses(poses.positions + shift[:, None, :], poses.orientations_wxyz, poses.end_site_positions)
+        moved = WorldPoses(
+            poses.positions + shift[:, None, :], poses.orientations_wxyz, poses.end_site_positions
+        )
         for index, (leg, foot) in enumerate(zip(self.legs, feet)):
             idx = np.flatnonzero(foot.active)
             if idx.size == 0:
                 continue
             local[idx] = ik.solve_leg(
-                skeleton, root[idx], local[idx], leg, foot.ankle[idx], foot.foot_wxyz[idx],
-                self.knee_axes[index], self.reach[index],
-                poses=WorldPoses(moved.positions[idx], moved.orientations_wxyz[idx], moved.end_site_positions[idx]),
+                skeleton,
+                root[idx],
+                local[idx],
+                leg,
+                foot.ankle[idx],
+                foot.foot_wxyz[idx],
+                self.knee_axes[index],
+                self.reach[index],
+                poses=WorldPoses(
+                    moved.positions[idx],
+                    moved.orientations_wxyz[idx],
+                    moved.end_site_positions[idx],
+                ),
             )
             bend = np.flatnonzero(~np.isnan(foot.toe_local[:, 0]))
             if bend.size:
@@ -170,20 +197,29 @@ class FrameIK:
         joints = [leg.ankle] + ([leg.toe] if leg.toe is not None else [])
         return np.flatnonzero(np.isin(samples.joints, joints))
 
-    def _foot_pose(self, samples, slot, frames, poses, leg_index: int, rows: np.ndarray) -> "_FootTargets":  # noqa: ANN001
+    def _foot_pose(
+        self, samples, slot, frames, poses, leg_index: int, rows: np.ndarray
+    ) -> _FootTargets:
         """Where the ankle must go and how the foot must turn at each frame, for one leg."""
         leg = self.legs[leg_index]
         count = poses.positions.shape[0]
         current = poses.orientations_wxyz[:, leg.ankle]
         out = _FootTargets(
-            ankle=np.zeros((count, 3)), foot_wxyz=current.copy(), active=np.zeros(count, dtype=bool),
-            oriented=np.zeros(count, dtype=bool), toe_local=np.full((count, 4), np.nan),
+            ankle=np.zeros((count, 3)),
+            foot_wxyz=current.copy(),
+            active=np.zeros(count, dtype=bool),
+            oriented=np.zeros(count, dtype=bool),
+            toe_local=np.full((count, 4), np.nan),
         )
         if rows.size == 0:
             return out
         toe_rest = np.zeros(3) if leg.toe is None else self.skeleton.offsets[leg.toe]
-        toe_q = None if leg.toe is None else rotations.multiply(
-            rotations.conjugate(current), poses.orientations_wxyz[:, leg.toe]
+        toe_q = (
+            None
+            if leg.toe is None
+            else rotations.multiply(
+                rotations.conjugate(current), poses.orientations_wxyz[:, leg.toe]
+            )
         )  # (F, 4): the toe's rotation relative to the foot
         s = slot[rows]
         on_toe = samples.joints[rows] == (-1 if leg.toe is None else leg.toe)
@@ -191,7 +227,9 @@ class FrameIK:
         # Every point as an offset in the ankle's frame, the toe at its current angle.
         offsets = samples.offsets[rows].copy()
         if leg.toe is not None:
-            offsets[on_toe] = toe_rest + rotations.rotate(toe_q[s[on_toe]], samples.offsets[rows][on_toe])
+            offsets[on_toe] = toe_rest + rotations.rotate(
+                toe_q[s[on_toe]], samples.offsets[rows][on_toe]
+            )
         targets = samples.targets[rows]
         out.active[s] = True
         first_a, first_b = _first_two(s[~tip], np.flatnonzero(~tip), count)
@@ -208,7 +246,9 @@ class FrameIK:
             f = np.flatnonzero(pair)
             base = self._base_orientation(frames[f], leg_index, targets, s, f, count)
             a, b = first_a[f], second[f]
-            turn = ik.minimal_rotation(rotations.rotate(base, offsets[b] - offsets[a]), targets[b] - targets[a])
+            turn = ik.minimal_rotation(
+                rotations.rotate(base, offsets[b] - offsets[a]), targets[b] - targets[a]
+            )
             out.foot_wxyz[f] = rotations.multiply(turn, base)
         out.foot_wxyz[given >= 0] = samples.orientations_wxyz[rows][given[given >= 0]]
         out.oriented[:] = pair | (given >= 0)
@@ -226,11 +266,13 @@ class FrameIK:
             toe_world = rotations.multiply(out.foot_wxyz[f], toe_q[f])
             ball = out.ankle[f] + rotations.rotate(out.foot_wxyz[f], toe_rest)
             now = rotations.rotate(toe_world, samples.offsets[rows][first_tip[f]])
-            turned = rotations.multiply(ik.minimal_rotation(now, targets[first_tip[f]] - ball), toe_world)
+            turned = rotations.multiply(
+                ik.minimal_rotation(now, targets[first_tip[f]] - ball), toe_world
+            )
             out.toe_local[f] = rotations.multiply(rotations.conjugate(out.foot_wxyz[f]), turned)
         return out
 
-    def _base_orientation(self, frames, leg_index, targets, s, f, count) -> np.ndarray:  # noqa: ANN001
+    def _base_orientation(self, frames, leg_index, targets, s, f, count) -> np.ndarray:
         """The original foot orientation at ``frames``, turned to the terrain normal under the
         foot's targets for foot_orientation="terrain" (the original was captured on flat ground)."""
         original = self.original_feet[frames, leg_index]
@@ -241,11 +283,13 @@ class FrameIK:
         up = np.broadcast_to([0.0, 0.0, 1.0], (len(f), 3))
         return rotations.multiply(ik.minimal_rotation(up, normals[f]), original)
 
-    def _solve_body(self, samples, slot, body, root, local, translations, constrained) -> None:  # noqa: ANN001
+    def _solve_body(self, samples, slot, body, root, local, translations, constrained) -> None:
         """Full-body IK at the frames with constraints off the feet, over all of their constraints."""
         frames = np.unique(slot[body])
         rows = np.flatnonzero(np.isin(slot, frames))
-        keys = np.concatenate([samples.joints[rows, None], np.round(samples.offsets[rows], 9)], axis=1)
+        keys = np.concatenate(
+            [samples.joints[rows, None], np.round(samples.offsets[rows], 9)], axis=1
+        )
         unique_keys, point = np.unique(keys, axis=0, return_inverse=True)
         point = point.reshape(-1)
         frame_pos = np.searchsorted(frames, slot[rows])
@@ -255,8 +299,15 @@ class FrameIK:
         weights[frame_pos, point] = 1.0
         joints = unique_keys[:, 0].astype(int)
         root[frames], local[frames], _ = ik.solve_points(
-            self.skeleton, root[frames], local[frames], joints, unique_keys[:, 1:], targets, weights,
-            iterations=self.body_iterations, joint_translations=None if translations is None else translations[frames],
+            self.skeleton,
+            root[frames],
+            local[frames],
+            joints,
+            unique_keys[:, 1:],
+            targets,
+            weights,
+            iterations=self.body_iterations,
+            joint_translations=None if translations is None else translations[frames],
         )
         moved = sorted({k for j in joints for k in ancestors(self.skeleton, int(j))})
         constrained[np.ix_(frames, moved)] = True
@@ -301,7 +352,8 @@ def _spread(shift: np.ndarray, frames: np.ndarray, width: int) -> np.ndarray:
     for sign in (-1.0, 1.0):
         full = np.zeros((length, 3))
         full[frames] = np.maximum(sign * shift, 0.0)
-        widened = ndimage.uniform_filter1d(ndimage.maximum_filter1d(full, 2 * width + 1, axis=0), 2 * width + 1, axis=0)
+        widened = ndimage.uniform_filter1d(
+            ndimage.maximum_filter1d(full, 2 * width + 1, axis=0), 2 * width + 1, axis=0
+        )
         out += sign * widened[frames]
     return out
-

@@ -41,7 +41,7 @@ class LegChain:
     toe: int | None = None
 
     @classmethod
-    def from_ankle(cls, skeleton: Skeleton, ankle: int) -> "LegChain":
+    def from_ankle(cls, skeleton: Skeleton, ankle: int) -> LegChain:
         """The chain ending at ``ankle``: its parent is the knee, the knee's parent the hip."""
         knee = int(skeleton.parents[ankle])
         hip = int(skeleton.parents[knee]) if knee >= 0 else -1
@@ -79,7 +79,9 @@ def _frame_rotation(x0: np.ndarray, n0: np.ndarray, x1: np.ndarray, n1: np.ndarr
     return rotations.from_matrix(after @ np.swapaxes(before, -1, -2))
 
 
-def leg_plane_normals(hip: np.ndarray, knee: np.ndarray, ankle: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+def leg_plane_normals(
+    hip: np.ndarray, knee: np.ndarray, ankle: np.ndarray, fallback: np.ndarray
+) -> np.ndarray:
     """Unit normals (N, 3) of the planes hip-knee-ankle; ``fallback`` (N, 3) where the leg is straight.
 
     The fallback is the knee's hinge axis in the world. A knee bent slightly backwards keeps its
@@ -140,7 +142,11 @@ def two_bone_ik(
 
 
 def root_offsets_for_reach(
-    hips: np.ndarray, targets: np.ndarray, active: np.ndarray, max_reach: np.ndarray, min_reach: np.ndarray
+    hips: np.ndarray,
+    targets: np.ndarray,
+    active: np.ndarray,
+    max_reach: np.ndarray,
+    min_reach: np.ndarray,
 ) -> np.ndarray:
     """Smallest root translations (N, 3) that put every active ankle target within its leg's reach.
 
@@ -164,7 +170,9 @@ def root_offsets_for_reach(
     floor = np.sqrt(np.maximum(min_reach**2 - horizontal**2, 0.0))
     low = np.maximum(low, np.where(active, gap[..., 2] + floor, -np.inf).max(axis=1))
     feasible = low <= high
-    shift = np.where(feasible, np.clip(0.0, low, high), 0.5 * (low + high))
+    with np.errstate(invalid="ignore"):  # frames with no active leg: -inf + inf, not used
+        middle = 0.5 * (low + high)
+    shift = np.where(feasible, np.clip(0.0, low, high), middle)
     shift = np.where(np.isfinite(shift), shift, 0.0)
     offsets = np.zeros(hips.shape[0:1] + (3,))
     offsets[:, 2] = shift
@@ -220,7 +228,9 @@ def solve_leg(
     fallback = rotations.rotate(thigh_world, np.broadcast_to(plane_fallback, hip.shape))
     normal = leg_plane_normals(hip, knee, ankle, fallback)
     low_high = None if reach is None else (reach[0], reach[1])
-    r_hip, r_knee, _ = two_bone_ik(hip, knee, ankle, np.asarray(ankle_targets, dtype=float), normal, low_high)
+    r_hip, r_knee, _ = two_bone_ik(
+        hip, knee, ankle, np.asarray(ankle_targets, dtype=float), normal, low_high
+    )
     parent_world = world[:, skeleton.parents[leg.hip]]
     new_thigh = rotations.multiply(r_hip, thigh_world)
     new_shank = rotations.multiply(r_knee, rotations.multiply(r_hip, world[:, leg.knee]))
@@ -232,9 +242,13 @@ def solve_leg(
     return rotations.normalize(out)
 
 
-def knee_axis_in_thigh(hip: np.ndarray, knee: np.ndarray, ankle: np.ndarray, thigh_wxyz: np.ndarray) -> np.ndarray:
+def knee_axis_in_thigh(
+    hip: np.ndarray, knee: np.ndarray, ankle: np.ndarray, thigh_wxyz: np.ndarray
+) -> np.ndarray:
     """The knee's hinge axis (3,) in the thigh's local frame, averaged over frames weighted by bend."""
-    normals = np.cross(knee - hip, ankle - knee)  # length grows with the bend: bent frames count most
+    normals = np.cross(
+        knee - hip, ankle - knee
+    )  # length grows with the bend: bent frames count most
     local = rotations.rotate(rotations.conjugate(thigh_wxyz), normals).sum(axis=0)
     if np.linalg.norm(local) < _EPS:
         return np.array([1.0, 0.0, 0.0])
@@ -255,7 +269,12 @@ def leg_reach(skeleton: Skeleton, motion: Motion, leg: LegChain) -> tuple[float,
     return float(max(abs(l1 - l2), 0.25 * (l1 + l2))), float(min(used, l1 + l2))
 
 
-def _poses(skeleton: Skeleton, root: np.ndarray, local_wxyz: np.ndarray, joint_translations: np.ndarray | None):
+def _poses(
+    skeleton: Skeleton,
+    root: np.ndarray,
+    local_wxyz: np.ndarray,
+    joint_translations: np.ndarray | None,
+):
     motion = Motion(skeleton, 1.0, root, local_wxyz, joint_translations)
     return world_poses(motion)
 
@@ -332,7 +351,9 @@ def solve_points(
         jac_flat = (np.sqrt(w) * jac).reshape(len(still), -1, len(columns))
         res_flat = (np.sqrt(w[..., 0]) * residual[keep]).reshape(len(still), -1)
         normal = np.swapaxes(jac_flat, 1, 2) @ jac_flat + damping * np.eye(len(columns))
-        step = np.linalg.solve(normal, np.einsum("npc,np->nc", jac_flat, res_flat)[..., None])[..., 0]
+        step = np.linalg.solve(normal, np.einsum("npc,np->nc", jac_flat, res_flat)[..., None])[
+            ..., 0
+        ]
         full = np.zeros((len(still), 3 + 3 * skeleton.num_joints))
         full[:, columns] = step
         root[still] += full[:, 0:3]
@@ -345,4 +366,3 @@ def solve_points(
 
 def _take(values: np.ndarray | None, rows: np.ndarray) -> np.ndarray | None:
     return None if values is None else values[rows]
-

@@ -8,9 +8,10 @@ edited motion against the original and the terrain are ``physedit.editing.evalua
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 

@@ -88,8 +88,13 @@ class ConstraintSamples:
         ):
             object.__setattr__(self, name, _frozen(getattr(self, name), dtype, tail))
         count = len(self.names)
-        if any(len(getattr(self, n)) != count for n in ("frames", "joints", "offsets", "targets", "constraint")):
-            raise ParameterError("constraint samples need one frame, joint, offset, target and index per name")
+        if any(
+            len(getattr(self, n)) != count
+            for n in ("frames", "joints", "offsets", "targets", "constraint")
+        ):
+            raise ParameterError(
+                "constraint samples need one frame, joint, offset, target and index per name"
+            )
         if len(self.orientations_wxyz) != count:
             raise ParameterError("constraint samples need one orientation row (or NaNs) per name")
 
@@ -97,7 +102,7 @@ class ConstraintSamples:
         return len(self.names)
 
     @classmethod
-    def empty(cls) -> "ConstraintSamples":
+    def empty(cls) -> ConstraintSamples:
         return cls((), [], [], np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 4)), [])
 
     @classmethod
@@ -110,7 +115,7 @@ class ConstraintSamples:
         lasts: list[int],
         targets: np.ndarray,
         orientations_wxyz: np.ndarray | None = None,
-    ) -> "ConstraintSamples":
+    ) -> ConstraintSamples:
         """Samples of constraints that each hold one point on one target over frames first..last (inclusive)."""
         offsets = np.asarray(offsets, dtype=float).reshape(-1, 3)
         targets = np.asarray(targets, dtype=float).reshape(-1, 3)
@@ -121,7 +126,11 @@ class ConstraintSamples:
         if np.any(counts < 1):
             raise ParameterError("every constraint needs first <= last")
         index = np.repeat(np.arange(len(names)), counts)
-        frames = np.concatenate([np.arange(f, l + 1) for f, l in zip(firsts, lasts)]) if len(names) else []
+        frames = (
+            np.concatenate([np.arange(f, l + 1) for f, l in zip(firsts, lasts)])
+            if len(names)
+            else []
+        )
         return cls(
             tuple(names[i] for i in index),
             frames,
@@ -132,7 +141,7 @@ class ConstraintSamples:
             index,
         )
 
-    def select(self, rows: np.ndarray) -> "ConstraintSamples":
+    def select(self, rows: np.ndarray) -> ConstraintSamples:
         """The samples at ``rows`` (a boolean mask or indices)."""
         rows = np.arange(len(self))[rows]
         return ConstraintSamples(
@@ -145,7 +154,7 @@ class ConstraintSamples:
             self.constraint[rows],
         )
 
-    def concatenate(self, other: "ConstraintSamples") -> "ConstraintSamples":
+    def concatenate(self, other: ConstraintSamples) -> ConstraintSamples:
         """These samples followed by ``other``'s (whose constraint indices are shifted past these)."""
         shift = int(self.constraint.max()) + 1 if len(self) else 0
         return ConstraintSamples(

@@ -81,7 +81,7 @@ class SplineOptions:
     clearance_pad_frames: int = 2
 
     @classmethod
-    def from_kwargs(cls, **options: object) -> "SplineOptions":
+    def from_kwargs(cls, **options: object) -> SplineOptions:
         """Options from keyword arguments; an unknown name raises ParameterError listing the valid ones."""
         valid = {f.name for f in fields(cls)}
         unknown = sorted(set(options) - valid)
@@ -95,7 +95,9 @@ class SplineOptions:
         if chosen.fit not in ("mba", "lsq"):
             raise ParameterError(f'fit must be "mba" or "lsq", got {chosen.fit!r}')
         if chosen.finest_spacing_frames is not None and chosen.finest_spacing_frames < 1:
-            raise ParameterError(f"finest_spacing_frames must be at least 1, got {chosen.finest_spacing_frames}")
+            raise ParameterError(
+                f"finest_spacing_frames must be at least 1, got {chosen.finest_spacing_frames}"
+            )
         return chosen
 
     def spacings(self, fps: float) -> list[float]:
@@ -113,7 +115,7 @@ class SplineOptions:
         return max(2.0, fps / 32.0)
 
 
-def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> EditResult:  # noqa: ANN001
+def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> EditResult:
     """Edit ``motion`` so it meets ``problem``'s constraints on ``terrain`` (the spline solver).
 
     Args:
@@ -136,9 +138,15 @@ def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> E
     messages: list[str] = []
     edited = motion
     if problem.root_offset is not None:
-        edited = apply_displacement(motion, problem.root_offset, np.zeros((motion.num_frames, motion.skeleton.num_joints, 3)))
+        edited = apply_displacement(
+            motion,
+            problem.root_offset,
+            np.zeros((motion.num_frames, motion.skeleton.num_joints, 3)),
+        )
     samples = problem.samples
-    edited, poses, levels_used = _hierarchy(edited, samples, frame_ik, spacings, bases, opts, history)
+    edited, poses, levels_used = _hierarchy(
+        edited, samples, frame_ik, spacings, bases, opts, history
+    )
     iterations = levels_used + int(opts.final_ik)
     clearance = ConstraintSamples.empty()
     rounds = 0
@@ -156,8 +164,12 @@ def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> E
         # Only constraints near the new ones can change: a level's change reaches two knot spans from
         # its data, and everything further away is met already (its IK displacement is zero).
         reach = 4 * refine[0] + opts.clearance_pad_frames
-        near = np.abs(samples.frames[:, None] - np.unique(added.frames)[None, :]).min(axis=1) <= reach
-        edited, _, used = _hierarchy(edited, samples.select(near), frame_ik, refine, bases, opts, history)
+        near = (
+            np.abs(samples.frames[:, None] - np.unique(added.frames)[None, :]).min(axis=1) <= reach
+        )
+        edited, _, used = _hierarchy(
+            edited, samples.select(near), frame_ik, refine, bases, opts, history
+        )
         poses = world_poses(edited)
         iterations += used + int(opts.final_ik)
         rounds += 1
@@ -191,7 +203,7 @@ def _hierarchy(
     samples: ConstraintSamples,
     frame_ik: FrameIK,
     spacings: list[float],
-    bases: "_Bases",
+    bases: _Bases,
     opts: SplineOptions,
     history: list[float],
 ) -> tuple[Motion, WorldPoses, int]:
@@ -213,7 +225,11 @@ def _hierarchy(
             used += 1
         if opts.final_ik:
             target = frame_ik.solve(current, samples, exact=True)
-            blend = opts.blend_frames if opts.blend_frames is not None else 2 * opts.finest_frames(current.fps)
+            blend = (
+                opts.blend_frames
+                if opts.blend_frames is not None
+                else 2 * opts.finest_frames(current.fps)
+            )
             current = _blended_correction(current, target, blend).apply(current)
     poses = world_poses(current)
     if len(samples):
@@ -247,15 +263,19 @@ class _Step:
     rotvecs: np.ndarray
 
     @classmethod
-    def from_columns(cls, joints: np.ndarray, values: np.ndarray) -> "_Step":
+    def from_columns(cls, joints: np.ndarray, values: np.ndarray) -> _Step:
         """From values (T, 3 + 3A): root translation, then each joint's rotation vector."""
         return cls(joints, values[:, :3], values[:, 3:].reshape(len(values), len(joints), 3))
 
     def apply(self, motion: Motion) -> Motion:
         """As displacement.apply_displacement (q <- q exp(d)), computed on the touched joints only."""
         local = motion.rotations_wxyz.copy()
-        local[:, self.joints] = rotations.normalize(rotations.multiply(local[:, self.joints], rotations.exp(self.rotvecs)))
-        return motion.with_arrays(root_translation=motion.root_translation + self.root, rotations_wxyz=local)
+        local[:, self.joints] = rotations.normalize(
+            rotations.multiply(local[:, self.joints], rotations.exp(self.rotvecs))
+        )
+        return motion.with_arrays(
+            root_translation=motion.root_translation + self.root, rotations_wxyz=local
+        )
 
 
 def _touched(target: FramePoses) -> np.ndarray:
@@ -281,7 +301,9 @@ def _column_groups(mask: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
     """(data rows, columns) per group of columns that are data on the same rows."""
     patterns, group = np.unique(mask.T, axis=0, return_inverse=True)
     group = group.reshape(-1)
-    return [(np.flatnonzero(p), np.flatnonzero(group == i)) for i, p in enumerate(patterns) if p.any()]
+    return [
+        (np.flatnonzero(p), np.flatnonzero(group == i)) for i, p in enumerate(patterns) if p.any()
+    ]
 
 
 def _fitted_displacement(
@@ -298,11 +320,15 @@ def _fitted_displacement(
         controls = np.zeros((spline.num_controls, data.shape[1]))
         for rows, columns in _column_groups(mask):
             values = data[np.ix_(rows, columns)]
-            controls[:, columns] = spline.fit(target.frames[rows], values, opts.regularization, opts.smoothness)
+            controls[:, columns] = spline.fit(
+                target.frames[rows], values, opts.regularization, opts.smoothness
+            )
     return _Step.from_columns(joints, np.asarray(basis @ controls))
 
 
-def mba_controls(basis: sp.csr_matrix, values: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
+def mba_controls(
+    basis: sp.csr_matrix, values: np.ndarray, mask: np.ndarray | None = None
+) -> np.ndarray:
     """Control points by multilevel B-spline approximation (Lee, Wolberg & Shin 1997), one level.
 
     Each datum d_c alone would be met by the smallest control change phi_kc = w_kc d_c / sum_l w_lc^2
@@ -367,7 +393,11 @@ def _blended_correction(current: Motion, target: FramePoses, width: float) -> _S
 
 
 def _clearance_samples(
-    poses: WorldPoses, terrain, problem: EditProblem, samples: ConstraintSamples, opts: SplineOptions  # noqa: ANN001
+    poses: WorldPoses,
+    terrain,
+    problem: EditProblem,
+    samples: ConstraintSamples,
+    opts: SplineOptions,
 ) -> ConstraintSamples:
     """Targets lifting every foot point that is below the terrain (and a few frames around) above it.
 
@@ -395,7 +425,9 @@ def _clearance_samples(
     near &= ~taken
     feet, foot = np.unique([name.split("_")[0] for name in points.names], return_inverse=True)
     of_foot = foot[None, :] == np.arange(len(feet))[:, None]  # (F, P)
-    free = ~np.any(taken[:, None, :] & of_foot[None], axis=2)  # (T, F): nothing of the foot constrained
+    free = ~np.any(
+        taken[:, None, :] & of_foot[None], axis=2
+    )  # (T, F): nothing of the foot constrained
     lift = np.where(near, np.maximum(opts.clearance_m - height, 0.0), 0.0)
     foot_lift = np.max(np.where(of_foot[None], lift[:, None, :], 0.0), axis=2)  # (T, F)
     foot_near = np.any(near[:, None, :] & of_foot[None], axis=2)
@@ -403,11 +435,17 @@ def _clearance_samples(
     chosen = whole | (near & ~free[:, foot])
     frames, which = np.nonzero(chosen)
     lifted = positions[frames, which].copy()
-    lifted[:, 2] += np.where(whole[frames, which], foot_lift[frames, foot[which]], lift[frames, which])
+    lifted[:, 2] += np.where(
+        whole[frames, which], foot_lift[frames, foot[which]], lift[frames, which]
+    )
     pivot = _pivots(foot, positions, taken)[frames, which]
     turn = pivot >= 0
     if np.any(turn):
-        lifted[turn] = _raised_about(positions[frames[turn], pivot[turn]], positions[frames[turn], which[turn]], lifted[turn, 2])
+        lifted[turn] = _raised_about(
+            positions[frames[turn], pivot[turn]],
+            positions[frames[turn], which[turn]],
+            lifted[turn, 2],
+        )
     first = int(samples.constraint.max()) + 1 if len(samples) else 0
     return ConstraintSamples(
         tuple(points.names[w] for w in which),
