@@ -25,7 +25,7 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def support_margins(points: np.ndarray, active: np.ndarray, queries: np.ndarray) -> np.ndarray:
-    """Shape (T,): signed distance of each frame's query to its support polygon [m], NaN without support.
+    """Signed distance of each frame's query points to its support polygon [m], NaN without support.
 
     The polygon is the convex hull of the active points seen from above. Positive inside (distance
     to the nearest hull edge), negative outside (minus the distance to the hull); a hull of one
@@ -36,22 +36,19 @@ def support_margins(points: np.ndarray, active: np.ndarray, queries: np.ndarray)
     Args:
         points: Shape (T, K, 3), support points [m] (x, y used).
         active: Shape (T, K) bool, which are on the ground.
-        queries: Shape (T, 3) or (T, 2), the points to test (x, y used).
+        queries: Shape (T, 2 or 3), or (Q, T, 2 or 3) for several query points per frame (x, y used).
+
+    Returns:
+        Shape (T,), or (Q, T) for several queries.
     """
     xy = points[..., :2]
-    q = queries[:, None, :2]
     first, second = np.triu_indices(points.shape[1], k=1)
     a, b = xy[:, first], xy[:, second]  # (T, M, 2)
     pair = active[:, first] & active[:, second]
     edge = b - a
     length2 = np.sum(edge * edge, axis=-1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.clip(np.sum((q - a) * edge, axis=-1) / length2, 0.0, 1.0)
-    t = np.where(length2 > 0, t, 0.0)
-    to_segment = np.linalg.norm(q - (a + t[..., None] * edge), axis=-1)  # (T, M)
-    to_point = np.where(active, np.linalg.norm(xy - q, axis=-1), np.inf).min(axis=1)
-    outside = np.minimum(np.where(pair, to_segment, np.inf).min(axis=1), to_point)
 
+    # Which pairs are hull edges, and on which side the polygon lies: independent of the queries.
     sides = _cross(edge[:, :, None, :], xy[:, None, :, :] - a[:, :, None, :])  # (T, M, K)
     sides = np.where(active[:, None, :], sides, 0.0)
     tolerance = 1e-12 * np.maximum(length2, 1e-12)[..., None]
@@ -60,13 +57,25 @@ def support_margins(points: np.ndarray, active: np.ndarray, queries: np.ndarray)
     hull_edge = pair & (left | right) & (length2 > 0)
     spread = np.abs(sides).max(axis=2)  # 0 when all points lie on the pair's line
     flat = ~np.any(hull_edge & (spread > 1e-9), axis=1)  # collinear or single points: no inside
-    side_of_q = _cross(edge, q - a)
-    facing = np.where(left & ~right, side_of_q >= 0, side_of_q <= 0)
-    inside = ~flat & np.all(~hull_edge | facing, axis=1)
-    margin = np.where(hull_edge, to_segment, np.inf).min(axis=1)
-    out = np.where(inside, margin, -outside)
-    out[~active.any(axis=1) | ~np.all(np.isfinite(queries), axis=1)] = np.nan
-    return out
+    supported = active.any(axis=1)
+
+    single = queries.ndim == 2
+    out = []
+    for query in queries[None] if single else queries:
+        q = query[:, None, :2]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            t = np.clip(np.sum((q - a) * edge, axis=-1) / length2, 0.0, 1.0)
+        t = np.where(length2 > 0, t, 0.0)
+        to_segment = np.linalg.norm(q - (a + t[..., None] * edge), axis=-1)  # (T, M)
+        to_point = np.where(active, np.linalg.norm(xy - q, axis=-1), np.inf).min(axis=1)
+        outside = np.minimum(np.where(pair, to_segment, np.inf).min(axis=1), to_point)
+        side_of_q = _cross(edge, q - a)
+        facing = np.where(left & ~right, side_of_q >= 0, side_of_q <= 0)
+        inside = ~flat & np.all(~hull_edge | facing, axis=1)
+        margin = np.where(inside, np.where(hull_edge, to_segment, np.inf).min(axis=1), -outside)
+        margin[~supported | ~np.all(np.isfinite(query), axis=1)] = np.nan
+        out.append(margin)
+    return out[0] if single else np.stack(out)
 
 
 def zero_moment_points(

@@ -199,9 +199,8 @@ def _dynamic_values(humanoid, motion, poses, support, lowpass_hz, friction, edge
     residual_moment = 100.0 * np.linalg.norm(dynamics.residual_moment, axis=1) / (weight * humanoid.height)
     actuated = np.flatnonzero(humanoid.torque_limits > 0)
     torque_ratio = np.abs(dynamics.joint_torques[:, actuated]) / humanoid.torque_limits[actuated]
-    com_margin = balance.support_margins(points, active, dynamics.com)
     zmp = balance.zero_moment_points(dynamics.needed_force, dynamics.needed_moment, dynamics.com, points, active, normals)
-    zmp_margin = balance.support_margins(points, active, zmp)
+    com_margin, zmp_margin = balance.support_margins(points, active, np.stack([dynamics.com, zmp]))
 
     inner = slice(edge, max(edge + 1, motion.num_frames - edge))
     com_known = com_margin[np.isfinite(com_margin)]

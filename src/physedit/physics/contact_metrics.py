@@ -67,20 +67,21 @@ class PhaseSlip:
     speeds_mps: np.ndarray
 
 
-def _extent_in_windows(track: np.ndarray, normal: np.ndarray, window: int) -> float:
-    """Largest extent [m] of a track (n, 3) along the plane with ``normal`` within ``window`` frames.
-
-    Spreads are taken along directions 5 degrees apart (one lies within 2.5 degrees of the true one,
-    so within 0.1 % of the exact extent), with running max and min filters: linear in the length.
-    """
+def _plane_directions(normal: np.ndarray) -> np.ndarray:
+    """Shape (3, 36): unit directions 5 degrees apart in the plane with unit ``normal``."""
     helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     first = np.cross(normal, helper)
     first /= np.linalg.norm(first)
     angles = np.radians(np.arange(0.0, 180.0, 5.0))
-    directions = np.outer(first, np.cos(angles)) + np.outer(np.cross(normal, first), np.sin(angles))
-    spread = track @ directions  # (n, 36)
-    size = min(window, len(track))
-    return float((maximum_filter1d(spread, size, axis=0) - minimum_filter1d(spread, size, axis=0)).max())
+    return np.outer(first, np.cos(angles)) + np.outer(np.cross(normal, first), np.sin(angles))
+
+
+def _extent_in_windows(spread: np.ndarray, window: int) -> float:
+    """Largest extent [m] within ``window`` frames of a track given by its spreads (n, 36) along
+    directions 5 degrees apart (one lies within 2.5 degrees of the true one: within 0.1 %)."""
+    if len(spread) <= window:
+        return float(np.ptp(spread, axis=0).max())
+    return float((maximum_filter1d(spread, window, axis=0) - minimum_filter1d(spread, window, axis=0)).max())
 
 
 def phase_slip(
@@ -94,6 +95,7 @@ def phase_slip(
     percentile height); a lift in between splits the track, so a foot that is lifted and put down
     elsewhere has not slid. A rigid foot that only turns keeps its pivot still, so the foot's slide
     is that of the candidate that slid least; a dragged foot moves every candidate by the drag.
+    Displacements are measured in the plane of the mean surface normal under the candidates.
 
     Args:
         points: Shape (n, K, 3), the candidates over the phase [m].
@@ -106,25 +108,27 @@ def phase_slip(
     """
     window = max(2, int(round(window_s * fps)))
     span = max(1, int(round(speed_window_s * fps)))
+    normal = normals.reshape(-1, 3).mean(axis=0)
+    normal /= np.linalg.norm(normal)
+    tracks = tangential(points - points[:1], normal)  # (n, K, 3)
+    spreads = tracks @ _plane_directions(normal)  # (n, K, 36)
+    touching = heights <= np.percentile(heights, 10, axis=0) + touch_m
     best = PhaseSlip(np.inf, np.zeros(0, dtype=int), np.zeros(0))
-    levels = np.percentile(heights, 10, axis=0)
     for k in range(points.shape[1]):
-        touching = heights[:, k] <= levels[k] + touch_m
-        normal = normals[:, k].mean(axis=0)
-        normal /= np.linalg.norm(normal)
-        track = tangential(points[:, k] - points[0, k], normal)
-        distance, frames, speeds = 0.0, [], []
-        for first, last in runs(touching):
-            distance = max(distance, _extent_in_windows(track[first : last + 1], normal, window))
-            if last - first >= span:
-                frames.append(np.arange(first, last + 1 - span))
-                speeds.append(np.linalg.norm(track[first + span : last + 1] - track[first : last + 1 - span], axis=1) * fps / span)
-        if distance < best.distance_m:
-            best = PhaseSlip(
-                distance,
-                np.concatenate(frames) if frames else np.zeros(0, dtype=int),
-                np.concatenate(speeds) if speeds else np.zeros(0),
-            )
+        spans = runs(touching[:, k])
+        distance = max((_extent_in_windows(spreads[first : last + 1, k], window) for first, last in spans), default=0.0)
+        if distance >= best.distance_m:
+            continue
+        frames = [np.arange(first, last + 1 - span) for first, last in spans if last - first >= span]
+        speeds = [
+            np.linalg.norm(tracks[first + span : last + 1, k] - tracks[first : last + 1 - span, k], axis=1) * fps / span
+            for first, last in spans if last - first >= span
+        ]
+        best = PhaseSlip(
+            distance,
+            np.concatenate(frames) if frames else np.zeros(0, dtype=int),
+            np.concatenate(speeds) if speeds else np.zeros(0),
+        )
     return best if np.isfinite(best.distance_m) else PhaseSlip(0.0, best.frames, best.speeds_mps)
 
 

@@ -142,11 +142,19 @@ def inverse_dynamics(
     targets = np.concatenate([needed_force, needed_moment / scale_length], axis=1) / weight
     frames, count = support_active.shape
     forces = np.zeros((frames, count, 3))
+    # One stacked system [C; rho I] lambda ~ [b; 0] per number of cone edges, filled in place.
+    systems = {}
     for frame in np.flatnonzero(support_active.any(axis=1)):
         active = np.flatnonzero(support_active[frame])
-        matrix = columns[frame, active].reshape(-1, 6).T  # (6, A*E)
-        regulariser = (_REGULARISATION / weight) * np.eye(matrix.shape[1])
-        magnitudes, _ = nnls(np.vstack([matrix, regulariser]), np.concatenate([targets[frame], np.zeros(matrix.shape[1])]))
+        size = len(active) * _EDGES
+        if size not in systems:
+            matrix = np.zeros((6 + size, size))
+            matrix[6:] = (_REGULARISATION / weight) * np.eye(size)
+            systems[size] = (matrix, np.zeros(6 + size))
+        matrix, target = systems[size]
+        matrix[:6] = columns[frame, active].reshape(size, 6).T
+        target[:6] = targets[frame]
+        magnitudes, _ = nnls(matrix, target)
         forces[frame, active] = np.einsum("ae,aek->ak", magnitudes.reshape(-1, _EDGES), edges[frame, active])
 
     contact_force = forces.sum(axis=1)
