@@ -28,6 +28,8 @@ from typing import Mapping
 import numpy as np
 import scipy.sparse.linalg as spla
 
+from physedit.editing import spline_solver
+from physedit.editing.displacement import displacement_between
 from physedit.editing.result import EditReport, EditResult
 from physedit.editing.samples import EditProblem, PointSet
 from physedit.editing.spacetime_problem import Evaluation, SpacetimeProblem
@@ -51,6 +53,10 @@ class SQPSettings:
         objective_tolerance: Or once the objective changed by less than this fraction in an iteration.
         regularization: Diagonal -delta in the KKT system's constraint block; keeps redundant (e.g. three
             points on one rigid foot) or slightly inconsistent constraints solvable, in least squares.
+        multiplier_shift_m: Bound on delta |lambda| in [m]: how far a multiplier estimate may shift its
+            constraint's target in the subproblem (true multipliers of feasible edits stay well below).
+        max_active_set_passes: Most KKT solves per iteration: after each, the clearance pairs that the
+            linearised step would push below the surface join the working set and the step is redone.
     """
 
     max_iterations: int = 30
@@ -58,6 +64,8 @@ class SQPSettings:
     step_tolerance: float = 1e-5
     objective_tolerance: float = 1e-3
     regularization: float = 1e-6
+    max_active_set_passes: int = 4
+    multiplier_shift_m: float = 5e-4
 
     def __post_init__(self) -> None:
         if self.max_iterations < 1:
@@ -123,24 +131,36 @@ def _step(system: SplineSystem, frames: np.ndarray, rows: np.ndarray, x: np.ndar
 
 
 class _Merit:
-    """The augmented-Lagrangian merit at fixed multipliers and working set."""
+    """The augmented-Lagrangian merit at fixed multipliers and working set.
 
-    def __init__(self, problem: SpacetimeProblem, frames, points, multipliers, delta):
-        self.problem, self.frames, self.points = problem, frames, points
-        self.multipliers, self.delta = multipliers, delta
-        self.outside = np.ones(problem.skip.shape, dtype=bool)
-        self.outside[frames, points] = False
+    Equalities add lambda f + f^2 / (2 delta). Clearance pairs are inequalities h >= 0 (multiplier
+    nu <= 0, zero outside the working set) and add the inequality form nu h + h^2 / (2 delta) where
+    h + delta nu <= 0, else -delta nu^2 / 2: a pair above the surface costs nothing for being above,
+    a pair below costs its squared shortfall.
+    """
+
+    def __init__(self, problem: SpacetimeProblem, frames, points, equality_multipliers, clearance_multipliers, delta):
+        self.problem, self.frames, self.points, self.delta = problem, frames, points, delta
+        self.equality_multipliers = equality_multipliers
+        self.clearance_multipliers = np.zeros(problem.skip.shape)
+        self.clearance_multipliers[frames, points] = clearance_multipliers
+        self.multipliers = np.concatenate([equality_multipliers, clearance_multipliers])
 
     def rows(self, state: Evaluation) -> np.ndarray:
+        """The subproblem's residuals: equalities, and working-set pairs held on the surface."""
         return np.concatenate([state.equality, state.clearance[self.frames, self.points]])
 
     def __call__(self, x: np.ndarray, state: Evaluation) -> float:
-        f = self.rows(state)
-        shortfall = np.minimum(state.clearance[self.outside], 0.0)
+        f, delta = state.equality, self.delta
+        finite = np.isfinite(state.clearance)
+        h, nu = state.clearance[finite], self.clearance_multipliers[finite]
+        active = h + delta * nu <= 0.0
+        clearance = np.where(active, nu * h + h * h / (2 * delta), -delta * nu * nu / 2)
         return (
             self.problem.objective(x)
-            + float(self.multipliers @ f)
-            + (float(f @ f) + float(shortfall @ shortfall)) / (2 * self.delta)
+            + float(self.equality_multipliers @ f)
+            + float(f @ f) / (2 * delta)
+            + float(clearance.sum())
         )
 
 
@@ -154,6 +174,7 @@ def sqp(problem: SpacetimeProblem, x0: np.ndarray, settings: SQPSettings = SQPSe
     clearance_multipliers = np.zeros(problem.skip.shape)
     equality_multipliers = np.zeros(problem.num_equalities)
     violations, objectives, steps = [], [], []
+    factorizations = 0
     converged = False
     iteration = 0
     last_step = np.inf
@@ -166,27 +187,42 @@ def sqp(problem: SpacetimeProblem, x0: np.ndarray, settings: SQPSettings = SQPSe
         ):
             converged = True
             break
-        stalled = _stalled(violations, settings.tolerance_m)
+        stalled = _stalled(violations, objectives, settings.tolerance_m)
         if iteration == settings.max_iterations or stalled:
             break
         working |= state.clearance < 0.0
-        frames, points = np.nonzero(working)
         equality_frames, equality_rows = problem.equality_rows(state)
-        clearance_frames, clearance_rows = problem.clearance_rows(state, frames, points)
-        multipliers = np.concatenate([equality_multipliers, clearance_multipliers[frames, points]])
-        merit = _Merit(problem, frames, points, multipliers, delta)
-        dx, nu, slope = _step(
-            problem.system,
-            np.concatenate([equality_frames, clearance_frames]),
-            np.concatenate([equality_rows, clearance_rows]),
-            x, merit.rows(state), multipliers, delta,
-        )
+        pair_frames, pair_points = np.nonzero(np.isfinite(state.clearance))
+        pair_frames, pair_rows = problem.clearance_rows(state, pair_frames, pair_points)
+        for _ in range(settings.max_active_set_passes):
+            frames, points = np.nonzero(working)
+            working_frames, working_rows = problem.clearance_rows(state, frames, points)
+            merit = _Merit(problem, frames, points, equality_multipliers, clearance_multipliers[frames, points], delta)
+            multipliers = merit.multipliers
+            dx, nu, slope = _step(
+                problem.system,
+                np.concatenate([equality_frames, working_frames]),
+                np.concatenate([equality_rows, working_rows]),
+                x, merit.rows(state), multipliers, delta,
+            )
+            factorizations += 1
+            # pairs the linearised step would push below the surface join W before the step is taken
+            predicted = state.clearance[pair_frames, pair_points] + problem.system.times(pair_frames, pair_rows, dx)
+            joining = (predicted < 0.0) & ~working[pair_frames, pair_points]
+            if not joining.any():
+                break
+            working[pair_frames[joining], pair_points[joining]] = True
         x, state, alpha = _line_search(problem, merit, x, state, dx, slope)
         steps.append(alpha)
-        if alpha == 0.0:
+        if alpha == 0.0:  # no decrease along dx: the iterate is as good as this model gets
+            converged = violations[-1] <= settings.tolerance_m
+            stalled = not converged
             break
         last_step = alpha * float(np.abs(dx).max(initial=0.0))
-        updated = multipliers + alpha * (nu - multipliers)
+        # bounded multipliers: a constraint no motion meets (inconsistent targets) cannot pull the
+        # others off by more than multiplier_shift_m, where unbounded ones grow every iteration
+        bound = settings.multiplier_shift_m / delta
+        updated = np.clip(multipliers + alpha * (nu - multipliers), -bound, bound)
         count = problem.num_equalities
         equality_multipliers = updated[:count]
         clearance_multipliers[frames, points] = updated[count:]
@@ -202,7 +238,7 @@ def sqp(problem: SpacetimeProblem, x0: np.ndarray, settings: SQPSettings = SQPSe
         violation_history=tuple(violations),
         objective_history=tuple(objectives),
         step_lengths=tuple(steps),
-        factorizations=len(steps),
+        factorizations=factorizations,
         active_clearance=int(working.sum()),
         time_s=time.perf_counter() - start,
     )
@@ -214,18 +250,21 @@ def _settled(objectives: list[float], tolerance: float) -> bool:
 
 
 #: Iterations without a 1 % gain on the best violation after which an infeasible solve gives up.
-_PATIENCE = 4
+_PATIENCE = 6
 
 
-def _stalled(violations: list[float], tolerance: float) -> bool:
-    """Whether the violation stays above tolerance and has not improved for ``_PATIENCE`` iterations.
+def _stalled(violations: list[float], objectives: list[float], tolerance: float) -> bool:
+    """Whether the violation stays above tolerance and neither it nor the objective has improved for
+    ``_PATIENCE`` iterations (by 1 % and 0.1 %).
 
     Constraints that no motion meets (targets of two points on one rigid foot at a distance the bone
     does not have, or out of reach) end there: the iterate is their least-squares compromise.
     """
     if len(violations) <= _PATIENCE or violations[-1] <= tolerance:
         return False
-    return min(violations[-_PATIENCE:]) > 0.99 * min(violations[:-_PATIENCE])
+    violation_stuck = min(violations[-_PATIENCE:]) > 0.99 * min(violations[:-_PATIENCE])
+    objective_stuck = objectives[-1] > (1 - 1e-3) * objectives[-_PATIENCE - 1]
+    return violation_stuck and objective_stuck
 
 
 def _line_search(problem: SpacetimeProblem, merit: _Merit, x, state, dx, slope, max_halvings: int = 20):
@@ -264,6 +303,8 @@ class SpacetimeOptions:
         step_tolerance: Convergence needs the last step to change no control point by more than this,
             in [m] or [rad].
         regularization: The KKT system's -delta I block (constraint compliance); see ``SQPSettings``.
+        start: The first iterate: "spline" (the spline solver's edit, fitted into the curves) or
+            "root" (the transplant's root offset alone).
     """
 
     tolerance_m: float = 1e-4
@@ -276,8 +317,11 @@ class SpacetimeOptions:
     max_iterations: int = 30
     step_tolerance: float = 1e-5
     regularization: float = 1e-6
+    start: str = "root"
 
     def __post_init__(self) -> None:
+        if self.start not in START_CHOICES:
+            raise ParameterError(f"start must be one of {', '.join(START_CHOICES)}, got {self.start!r}")
         if self.clearance not in CLEARANCE_CHOICES:
             raise ParameterError(f"clearance must be one of {', '.join(CLEARANCE_CHOICES)}, got {self.clearance!r}")
         if not self.knot_spacing_frames >= 1:
@@ -313,6 +357,7 @@ class SpacetimeOptions:
 
 
 CLEARANCE_CHOICES = ("feet", "body", "none")
+START_CHOICES = ("spline", "root")
 
 
 def body_points(skeleton: Skeleton) -> PointSet:
@@ -322,6 +367,23 @@ def body_points(skeleton: Skeleton) -> PointSet:
     names = [f"joint:{n}" for n in skeleton.joint_names]
     names += [f"end:{skeleton.joint_names[j]}" for j in skeleton.end_site_parents]
     return PointSet(tuple(names), joints, offsets)
+
+
+def _start(spacetime: SpacetimeProblem, motion: Motion, terrain, problem: EditProblem, start: str) -> np.ndarray:  # noqa: ANN001
+    """The SQP's first iterate: the transplant's root offset alone, or the spline solver's edit.
+
+    The spline solver's closed-form leg IK lands every constrained frame on its targets even where
+    the change is large (stairs, blocks), far outside what the first linearisation at the root
+    offset predicts; its displacement, fitted into this problem's curves, starts the SQP near a
+    feasible point. The optimum sought is the same either way; only the start changes.
+    """
+    if start == "spline" and len(problem.samples):
+        edited = spline_solver.solve(motion, terrain, problem).motion
+        root_change, rotation_change = displacement_between(motion, edited)
+        return spacetime.fit_curves(root_change, rotation_change)
+    if problem.root_offset is None:
+        return np.zeros(spacetime.num_unknowns)
+    return spacetime.fit_root_offset(problem.root_offset)
 
 
 def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> EditResult:  # noqa: ANN001
@@ -351,9 +413,7 @@ def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> E
         smoothness_s=opts.smoothness_s,
         margin_m=opts.clearance_m,
     )
-    x0 = np.zeros(spacetime.num_unknowns)
-    if problem.root_offset is not None:
-        x0 = spacetime.fit_root_offset(problem.root_offset)
+    x0 = _start(spacetime, motion, terrain, problem, opts.start)
     outcome = sqp(spacetime, x0, opts.settings())
     edited = outcome.state.motion
     errors = problem.samples.errors(outcome.state.poses)

@@ -208,10 +208,18 @@ class SpacetimeProblem:
 
     def fit_root_offset(self, root_offset: np.ndarray) -> np.ndarray:
         """Unknowns whose root curve fits a root offset (T, 3) in [m] and whose joints stay put."""
-        x = np.zeros((self.spline.num_controls, self.num_dofs))
+        return self.fit_curves(root_offset, np.zeros((self.motion.num_frames, self.motion.skeleton.num_joints, 3)))
+
+    def fit_curves(self, root_offset: np.ndarray, rotvecs: np.ndarray) -> np.ndarray:
+        """Unknowns whose curves best fit (least squares over all frames) a displacement map.
+
+        Args:
+            root_offset: Shape (T, 3) in [m].
+            rotvecs: Shape (T, J, 3) in [rad]; joints that are not edited are ignored.
+        """
+        coords = np.concatenate([np.asarray(root_offset, float), np.asarray(rotvecs, float).reshape(len(root_offset), -1)], axis=1)
         frames = np.arange(self.motion.num_frames)
-        x[:, :3] = self.spline.fit(frames, np.asarray(root_offset, dtype=float), regularization=1e-9)
-        return x.ravel()
+        return self.spline.fit(frames, coords[:, self.dof_columns], regularization=1e-9).ravel()
 
     def evaluate(self, x: np.ndarray) -> Evaluation:
         """The edited motion and every constraint value at unknowns x."""
