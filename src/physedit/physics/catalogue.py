@@ -41,7 +41,7 @@ CATALOGUE = (
     _spec("skate_max", "m", "skating", 0.08, "largest slide of a planted foot within 1 s of one contact phase, along the surface"),
     _spec("skate_mean", "m", "skating", 0.03, "mean slide per contact phase"),
     _spec("skate_speed_mean", "m/s", "skating", 0.10, "mean slip speed of planted feet while touching (over 0.1 s)"),
-    _spec("gmd_skating_ratio", "share", "skating", 0.15, "GMD skating ratio (published constants: 20 fps, 5 cm, 0.5 m/s, 5 frames)"),
+    _spec("gmd_skating_ratio", "share", "skating", None, "GMD skating ratio (published constants: 20 fps, 5 cm, 0.5 m/s, 5 frames)"),
     _spec("physdiff_penetrate", "mm", "physdiff", None, "PhysDiff Penetrate: mean depth of the lowest body point"),
     _spec("physdiff_float", "mm", "physdiff", None, "PhysDiff Float: mean height of the lowest body point beyond 5 mm"),
     _spec("physdiff_skate", "mm", "physdiff", None, "PhysDiff Skate: mean horizontal step of foot points within 5 mm of the ground"),

@@ -16,7 +16,7 @@ from physedit.physics import balance, contact_metrics
 from physedit.physics.anthropometry import DEFAULT_BODY_MASS, GRAVITY
 from physedit.physics.catalogue import SPECS, resolve_thresholds
 from physedit.physics.dynamics import inverse_dynamics
-from physedit.physics.ground import resolve_ground, surface_distance
+from physedit.physics.ground import resolve_ground, surface_distance, surface_query
 from physedit.physics.humanoid import Humanoid, build_humanoid
 from physedit.physics.probes import body_points, geom_probes
 from physedit.physics.replay import replay
@@ -72,7 +72,7 @@ class CheckReport:
         return self.metric(name).value
 
 
-def sole_points(humanoid: Humanoid, poses: WorldPoses, names: tuple[str, ...]) -> np.ndarray:
+def sole_points(humanoid: Humanoid, poses: WorldPoses, names) -> np.ndarray:  # noqa: ANN001
     """Shape (T, N, 3): the humanoid's sole points named like contact points ("left_heel") [m]."""
     feet = {foot.side: foot for foot in humanoid.feet}
     joints, local = zip(*(feet[name.split("_")[0]].points[name.split("_", 1)[1]] for name in names))
@@ -87,7 +87,48 @@ def _percentile(values: np.ndarray, q: float) -> float:
     return float(np.percentile(values, q)) if values.size else 0.0
 
 
-def _contact_values(humanoid: Humanoid, poses: WorldPoses, ground: object, contacts, fps: float) -> dict:  # noqa: ANN001
+@dataclass(frozen=True, eq=False)
+class _Soles:
+    """Every sole point of both feet over the clip, queried against the ground once.
+
+    Columns are named "<side>_<role>" for the heel, ball and toe points and "<side>_outline<k>" for
+    the sole outline (Foot.support_points); ``positions`` (T, S, 3) [m], ``heights`` (T, S) [m]
+    above the surface, ``normals`` (T, S, 3) under them.
+    """
+
+    names: tuple[str, ...]
+    positions: np.ndarray
+    heights: np.ndarray
+    normals: np.ndarray
+
+    def columns(self, names) -> list[int]:  # noqa: ANN001
+        return [self.names.index(name) for name in names]
+
+    def outline(self, side: str) -> list[int]:
+        return [i for i, name in enumerate(self.names) if name.startswith(f"{side}_outline")]
+
+
+def _soles(humanoid: Humanoid, poses: WorldPoses, ground: object) -> _Soles:
+    names, outlines = [], []
+    for foot in humanoid.feet:
+        joints, local = foot.support_points()
+        names.extend(f"{foot.side}_outline{k}" for k in range(len(joints)))
+        outlines.append(body_points(poses, joints, local))
+    roles = tuple(f"{side}_{role}" for side in _FEET for role in ("heel", "ball", "toe"))
+    positions = np.concatenate(outlines + [sole_points(humanoid, poses, roles)], axis=1)
+    names.extend(roles)
+    heights, normals = surface_query(ground, positions)
+    return _Soles(tuple(names), positions, heights, normals)
+
+
+def _phase_columns(soles: _Soles, side: str, kind: str) -> list[int]:
+    """The points a contact phase holds: the planted point, or for a flat foot the outline, heel and ball."""
+    if kind != "flat":
+        return soles.columns([f"{side}_{kind}"])
+    return soles.outline(side) + soles.columns([f"{side}_heel", f"{side}_ball"])
+
+
+def _contact_values(humanoid: Humanoid, poses: WorldPoses, ground: object, contacts, soles: _Soles, fps: float) -> dict:  # noqa: ANN001
     """Penetration, floating, skating and the literature variants, plus their per-frame series."""
     probes = geom_probes(humanoid)
     depths = probes.radius - surface_distance(ground, probes.world(poses))  # (T, P)
@@ -97,34 +138,31 @@ def _contact_values(humanoid: Humanoid, poses: WorldPoses, ground: object, conta
 
     # Floating: per frame and foot with a planted point, the lowest planted point's height.
     floating = []
-    for foot in _FEET:
-        names = tuple(f"{foot}_{role}" for role in _ROLES)
+    for side in _FEET:
+        names = tuple(f"{side}_{role}" for role in _ROLES)
         planted = np.stack([contacts.in_contact(name) for name in names], axis=1)
-        heights = surface_distance(ground, sole_points(humanoid, poses, names))
-        lowest = np.where(planted, heights, np.inf).min(axis=1)
+        lowest = np.where(planted, soles.heights[:, soles.columns(names)], np.inf).min(axis=1)
         floating.append(lowest[planted.any(axis=1)])
     floating = np.maximum(np.concatenate(floating), 0.0)
 
     # Skating: what each contact phase holds still, slid.
-    feet = {foot.side: foot for foot in humanoid.feet}
     slip_speed = np.zeros(poses.positions.shape[0])
     slides, speeds = [], []
     for phase in contacts.phases:
-        joints, local = _phase_candidates(feet[phase.foot], phase.kind)
-        points = body_points(_slice(poses, slice(phase.first, phase.last + 1)), joints, local)
-        heights = surface_distance(ground, points)
-        slip = contact_metrics.phase_slip(points, heights, ground.normal_at(points[..., :2]), fps)
+        frames, columns = slice(phase.first, phase.last + 1), _phase_columns(soles, phase.foot, phase.kind)
+        slip = contact_metrics.phase_slip(
+            soles.positions[frames, columns], soles.heights[frames, columns], soles.normals[frames, columns], fps
+        )
         slides.append(slip.distance_m)
         speeds.append(slip.speeds_mps)
-        frames = phase.first + slip.frames
-        slip_speed[frames] = np.maximum(slip_speed[frames], slip.speeds_mps)
+        at = phase.first + slip.frames
+        slip_speed[at] = np.maximum(slip_speed[at], slip.speeds_mps)
     slides = np.array(slides)
     speeds = np.concatenate(speeds) if speeds else np.zeros(0)
 
-    all_names = tuple(f"{foot}_{role}" for foot in _FEET for role in ("heel", "ball", "toe"))
-    all_sole = sole_points(humanoid, poses, all_names)
-    physdiff = contact_metrics.physdiff_metrics(lowest_height, surface_distance(ground, all_sole), all_sole)
-    balls = sole_points(humanoid, poses, ("left_ball", "right_ball"))
+    named = soles.columns([f"{side}_{role}" for side in _FEET for role in ("heel", "ball", "toe")])
+    physdiff = contact_metrics.physdiff_metrics(lowest_height, soles.heights[:, named], soles.positions[:, named])
+    balls = soles.columns(["left_ball", "right_ball"])
     values = {
         "penetration_feet_max": float(feet_depth.max(initial=0.0)),
         "penetration_feet_mean": float(feet_depth.mean()),
@@ -138,7 +176,7 @@ def _contact_values(humanoid: Humanoid, poses: WorldPoses, ground: object, conta
         "skate_max": float(slides.max(initial=0.0)),
         "skate_mean": _mean(slides),
         "skate_speed_mean": _mean(speeds),
-        "gmd_skating_ratio": contact_metrics.gmd_skating_ratio(balls, surface_distance(ground, balls), fps),
+        "gmd_skating_ratio": contact_metrics.gmd_skating_ratio(soles.positions[:, balls], soles.heights[:, balls], fps),
         "physdiff_penetrate": 1000 * physdiff.penetrate,
         "physdiff_float": 1000 * physdiff.float,
         "physdiff_skate": 1000 * physdiff.skate,
@@ -153,40 +191,22 @@ def _contact_values(humanoid: Humanoid, poses: WorldPoses, ground: object, conta
     return values, series
 
 
-def _phase_candidates(foot, kind: str) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
-    """Joints and local offsets of the points a contact phase holds: the planted point, or for a flat
-    foot the sole's outline with its heel and ball."""
-    if kind != "flat":
-        joint, offset = foot.points[kind]
-        return np.array([joint]), offset[None]
-    joints, local = foot.support_points()
-    extra = [foot.points["heel"], foot.points["ball"]]
-    return np.concatenate([joints, [j for j, _ in extra]]), np.vstack([local] + [o[None] for _, o in extra])
-
-
-def _slice(poses: WorldPoses, frames: slice) -> WorldPoses:
-    return WorldPoses(poses.positions[frames], poses.orientations_wxyz[frames], poses.end_site_positions[frames])
-
-
-def _support(humanoid: Humanoid, poses: WorldPoses, ground: object, contacts, spread: int, distance: float):  # noqa: ANN001, ANN202
+def _support(humanoid: Humanoid, soles: _Soles, contacts, spread: int, distance: float):  # noqa: ANN001, ANN202
     """Sole outline points (T, K, 3), their joints (K,), which push (T, K) and the normals under them (T, K, 3).
 
     A point pushes while its foot is in a step (widened by ``spread`` frames on both sides, the reach of
     the dynamics' low-pass) and it is at most ``distance`` above the surface.
     """
-    joints, local, sides = [], [], []
+    columns, joints, sides = [], [], []
     for foot in humanoid.feet:
-        foot_joints, foot_local = foot.support_points()
-        joints.append(foot_joints)
-        local.append(foot_local)
-        sides.extend([foot.side] * len(foot_joints))
-    joints = np.concatenate(joints)
-    points = body_points(poses, joints, np.vstack(local))
+        columns.extend(soles.outline(foot.side))
+        joints.extend(foot.support_points()[0])
+        sides.extend([foot.side] * len(soles.outline(foot.side)))
     in_step = np.stack([contacts.foot_down(side) for side in sides], axis=1)
     if spread > 0:
         in_step = maximum_filter1d(in_step, 2 * spread + 1, axis=0)
-    active = in_step & (surface_distance(ground, points) <= distance)
-    return points, joints, active, ground.normal_at(points[..., :2])
+    active = in_step & (soles.heights[:, columns] <= distance)
+    return soles.positions[:, columns], np.array(joints), active, soles.normals[:, columns]
 
 
 def _dynamic_values(humanoid, motion, poses, support, lowpass_hz, friction, edge) -> tuple[dict, dict, dict]:  # noqa: ANN001
@@ -273,9 +293,10 @@ def check(
     contacts = detect_contacts(motion, ground=ground)
     built = time.perf_counter()
 
-    values, series = _contact_values(humanoid, poses, ground, contacts, motion.fps)
+    soles = _soles(humanoid, poses, ground)
+    values, series = _contact_values(humanoid, poses, ground, contacts, soles, motion.fps)
     spread = int(round(motion.fps / (2 * lowpass_hz))) if lowpass_hz else 0
-    support = _support(humanoid, poses, ground, contacts, spread, support_distance)
+    support = _support(humanoid, soles, contacts, spread, support_distance)
     measured = time.perf_counter()
     dynamic, dynamic_series, dynamic_meta = _dynamic_values(
         humanoid, motion, poses, support, lowpass_hz, friction, max(spread, 1)

@@ -1,7 +1,11 @@
 """The ground the physics check measures against: a ``physedit.terrain.Terrain`` or a level plane.
 
-Both answer ``height_at(xy)`` and ``normal_at(xy)``; ``surface_distance`` adds the signed distance,
-exact for a terrain (its ``signed_distance``) and for a plane.
+Both answer ``height_at(xy)`` and ``normal_at(xy)``; ``surface_distance`` adds the signed distance:
+exact for a plane, and for a terrain exact (its ``signed_distance``) for points near the surface.
+A terrain's exact distance costs a nearest-face search, so points higher than ``EXACT_WITHIN``
+above the surface under them get the plane estimate (vertical height times the normal's z) instead:
+nothing the check measures depends on how far a point clear of the ground is, and a point that
+high could only be closer to a wall taller than that (the shipped terrains' steps are 16 cm).
 """
 
 from __future__ import annotations
@@ -27,9 +31,23 @@ def is_plane(ground: object) -> bool:
     return isinstance(ground, PlaneGround)
 
 
+#: Height above the surface [m] up to which a terrain's distance is computed exactly.
+EXACT_WITHIN = 0.3
+
+
+def surface_query(ground: object, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Signed distances (...,) of points (..., 3) to the ground surface [m], positive above, and
+    the unit surface normals (..., 3) under them."""
+    points = np.asarray(points, dtype=float)
+    normals = ground.normal_at(points[..., :2])
+    distance = (points[..., 2] - ground.height_at(points[..., :2])) * normals[..., 2]
+    if hasattr(ground, "signed_distance"):
+        near = distance < EXACT_WITHIN
+        if near.any():
+            distance[near] = ground.signed_distance(points[near])
+    return distance, normals
+
+
 def surface_distance(ground: object, points: np.ndarray) -> np.ndarray:
     """Signed distance of points (..., 3) to the ground surface [m], positive above. Shape (...,)."""
-    points = np.asarray(points, dtype=float)
-    if hasattr(ground, "signed_distance"):
-        return ground.signed_distance(points)
-    return (points[..., 2] - ground.height_at(points[..., :2])) * ground.normal_at(points[..., :2])[..., 2]
+    return surface_query(ground, points)[0]
