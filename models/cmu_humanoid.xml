@@ -12,11 +12,13 @@
         <body name="LeftUpLeg" pos="0.0935138 -0.0352648 -0.101759">
           <inertial pos="0.0600317 0 -0.164936" quat="0.984808 0 -0.173648 0" mass="9.912" diaginertia="0.197108 0.197108 0.0404282"/>
           <joint name="LeftUpLeg" type="ball" range="0 2.61799" limited="true"/>
-          <geom name="LeftUpLeg_bone0" size="0.0927461 0.121565" pos="0.0732988 0 -0.201387" quat="0.984808 0 -0.173648 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+          <geom name="LeftUpLeg_bone0" size="0.101732 0.0562899" pos="0.0540465 0 -0.148492" quat="0.984808 0 -0.173648 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+          <geom name="LeftUpLeg_bone0_distal" size="0.0661257 0.0740929" pos="0.09864 0 -0.271012" quat="0.984808 0 -0.173648 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
           <body name="LeftLeg" pos="0.146598 0 -0.402774">
             <inertial pos="0.0627292 0 -0.172347" quat="0.698252 -0.122454 -0.123121 0.694471" mass="3.031" diaginertia="0.0333447 0.031794 0.00544027"/>
             <joint name="LeftLeg" type="ball" range="0 2.79253" limited="true"/>
-            <geom name="LeftLeg_bone0" size="0.0505462 0.155114" pos="0.0703399 0 -0.193257" quat="0.984808 0 -0.173648 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+            <geom name="LeftLeg_bone0" size="0.0587318 0.0734642" pos="0.0452137 0 -0.124224" quat="0.984808 0 -0.173648 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+            <geom name="LeftLeg_bone0_distal" size="0.0352391 0.0852105" pos="0.0994837 0 -0.273329" quat="0.984808 0 -0.173648 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
             <body name="LeftFoot" pos="0.14068 0 -0.386515">
               <inertial pos="0.00556091 -0.0299074 -0.0152784" quat="0.5 0.5 -0.5 0.5" mass="0.713425" diaginertia="0.00156811 0.00142509 0.00036505"/>
               <joint name="LeftFoot" type="ball" range="0 1.5708" limited="true"/>
@@ -37,11 +39,13 @@
         <body name="RightUpLeg" pos="-0.0909151 -0.0352642 -0.101759">
           <inertial pos="-0.0599813 0 -0.164798" quat="0.984808 0 0.173648 0" mass="9.912" diaginertia="0.196777 0.196777 0.0403604"/>
           <joint name="RightUpLeg" type="ball" range="0 2.61799" limited="true"/>
-          <geom name="RightUpLeg_bone0" size="0.0927958 0.121336" pos="-0.0732372 0 -0.201218" quat="0.984808 0 0.173648 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+          <geom name="RightUpLeg_bone0" size="0.101775 0.0561785" pos="-0.0540231 0 -0.148427" quat="0.984808 0 0.173648 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+          <geom name="RightUpLeg_bone0_distal" size="0.0661535 0.0739891" pos="-0.098543 0 -0.270745" quat="0.984808 0 0.173648 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
           <body name="RightLeg" pos="-0.146474 0 -0.402436">
             <inertial pos="-0.062111 0 -0.170649" quat="0.698252 0.122454 0.12312 0.694471" mass="3.031" diaginertia="0.0326909 0.0311706 0.00533361"/>
             <joint name="RightLeg" type="ball" range="0 2.79253" limited="true"/>
-            <geom name="RightLeg_bone0" size="0.0508326 0.152801" pos="-0.0696468 0 -0.191353" quat="0.984808 0 0.173648 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+            <geom name="RightLeg_bone0" size="0.0590233 0.0723054" pos="-0.044917 0 -0.123409" quat="0.984808 0 0.173648 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+            <geom name="RightLeg_bone0_distal" size="0.035414 0.08411" pos="-0.0984141 0 -0.270391" quat="0.984808 0 0.173648 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
             <body name="RightFoot" pos="-0.139294 0 -0.382707">
               <inertial pos="-0.00649788 -0.029649 -0.0178528" quat="0.5 0.5 -0.5 0.5" mass="0.712041" diaginertia="0.00155047 0.00140906 0.000360944"/>
               <joint name="RightFoot" type="ball" range="0 1.5708" limited="true"/>
@@ -88,11 +92,13 @@
               <body name="LeftArm" pos="0.199929 0.00980101 0.0510461">
                 <inertial pos="0.158505 0 0" quat="0 0.707107 0 0.707107" mass="1.897" diaginertia="0.0116195 0.0103515 0.00357119"/>
                 <joint name="LeftArm" type="ball" range="0 3.14159" limited="true"/>
-                <geom name="LeftArm_bone0" size="0.0500286 0.0872761" pos="0.137305 0 0" quat="0.707107 0 -0.707107 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+                <geom name="LeftArm_bone0" size="0.0517838 0.0427605" pos="0.0945443 0 0" quat="0.707107 0 -0.707107 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+                <geom name="LeftArm_bone0_distal" size="0.041427 0.0479389" pos="0.185244 0 0" quat="0.707107 0 -0.707107 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
                 <body name="LeftForeArm" pos="0.27461 0 0">
                   <inertial pos="0.0866323 0 0" quat="0 0.707107 0 0.707107" mass="1.134" diaginertia="0.00309884 0.00285675 0.000595595"/>
                   <joint name="LeftForeArm" type="ball" range="0 2.79253" limited="true"/>
-                  <geom name="LeftForeArm_bone0" size="0.0478754 0.0468254" pos="0.0947008 0 0" quat="0.707107 0 -0.707107 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+                  <geom name="LeftForeArm_bone0" size="0.0529402 0.0208803" pos="0.0738205 0 0" quat="0.707107 0 -0.707107 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+                  <geom name="LeftForeArm_bone0_distal" size="0.0317641 0.0314683" pos="0.126169 0 0" quat="0.707107 0 -0.707107 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
                   <body name="LeftHand" pos="0.189402 0 0">
                     <inertial pos="0 0 0" mass="0.0653862" diaginertia="2.61545e-06 2.61545e-06 2.61545e-06"/>
                     <joint name="LeftHand" type="ball" range="0 1.74533" limited="true"/>
@@ -122,11 +128,13 @@
               <body name="RightArm" pos="-0.197444 0.0184099 0.0428944">
                 <inertial pos="-0.163762 0 0" quat="0 0.707107 0 0.707107" mass="1.897" diaginertia="0.0124031 0.0110495 0.00381201"/>
                 <joint name="RightArm" type="ball" range="0 3.14159" limited="true"/>
-                <geom name="RightArm_bone0" size="0.0490461 0.0928126" pos="-0.141859 0 0" quat="0.707107 0 0.707107 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+                <geom name="RightArm_bone0" size="0.0509458 0.0454564" pos="-0.0964023 0 0" quat="0.707107 0 0.707107 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+                <geom name="RightArm_bone0_distal" size="0.0407567 0.050551" pos="-0.19241 0 0" quat="0.707107 0 0.707107 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
                 <body name="RightForeArm" pos="-0.283717 0 0">
                   <inertial pos="-0.0868587 0 0" quat="0 0.707107 0 0.707107" mass="1.134" diaginertia="0.00311505 0.0028717 0.000598712"/>
                   <joint name="RightForeArm" type="ball" range="0 2.79253" limited="true"/>
-                  <geom name="RightForeArm_bone0" size="0.0477919 0.0471564" pos="-0.0949483 0 0" quat="0.707107 0 0.707107 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+                  <geom name="RightForeArm_bone0" size="0.0528711 0.0210386" pos="-0.0739097 0 0" quat="0.707107 0 0.707107 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
+                  <geom name="RightForeArm_bone0_distal" size="0.0317227 0.0316128" pos="-0.126561 0 0" quat="0.707107 0 0.707107 0" type="capsule" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
                   <body name="RightHand" pos="-0.189897 0 0">
                     <inertial pos="0 0 0" mass="0.0600605" diaginertia="2.40242e-06 2.40242e-06 2.40242e-06"/>
                     <joint name="RightHand" type="ball" range="0 1.74533" limited="true"/>

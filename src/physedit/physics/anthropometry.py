@@ -84,6 +84,10 @@ DE_LEVA_1996 = {
 }
 #: Segments that come in pairs (left and right); the table's mass fractions are per side.
 PAIRED_SEGMENTS = frozenset({"upper_arm", "forearm", "hand", "thigh", "shank", "foot"})
+#: Distal over proximal radius of the long limb bones, from adult limb circumferences (about: thigh
+#: 59 cm at the top, 38 cm above the knee; calf 37 cm, ankle 23 cm; upper arm 32 cm, elbow 26 cm;
+#: forearm 28 cm, wrist 17 cm; ANSUR II means). The geoms narrow accordingly; masses are unaffected.
+LIMB_TAPER = {"thigh": 0.65, "shank": 0.6, "upper_arm": 0.8, "forearm": 0.6}
 #: Trunk parts from bottom to top with their share of the trunk's length (de Leva's mean male
 #: lengths: lower 145.7 mm, middle 215.5 mm, upper 170.7 mm).
 TRUNK_PARTS = (("lower_trunk", 145.7), ("middle_trunk", 215.5), ("upper_trunk", 170.7))

@@ -23,7 +23,7 @@ import numpy as np
 from physedit.errors import ParameterError
 from physedit.motion.skeleton import Skeleton
 from physedit.physics import joint_limits
-from physedit.physics.anthropometry import DEFAULT_BODY_MASS, GRAVITY, capsule_radius
+from physedit.physics.anthropometry import BODY_DENSITY, DEFAULT_BODY_MASS, GRAVITY, LIMB_TAPER, capsule_radius
 from physedit.physics.feet import Foot, build_foot
 from physedit.physics.mass_properties import body_inertias, piece_masses
 from physedit.physics.segmentation import Segmentation, rest_positions, segment_skeleton
@@ -154,42 +154,42 @@ def build_humanoid(skeleton: Skeleton, body_mass: float = DEFAULT_BODY_MASS, sex
 
 def _add_geoms(body, name, joint, joint_pieces, joint_masses, box, segmentation) -> None:  # noqa: ANN001
     rest = segmentation.rest_positions[joint]
-    geom_type = mujoco.mjtGeom
     if box is not None:
-        axes = box.axes
         body.add_geom(
-            name=f"{name}_sole",
-            type=geom_type.mjGEOM_BOX,
-            pos=box.center,
-            quat=_quat_from_axes(axes),
-            size=box.half_sizes,
-            rgba=_SOLE,
-            contype=1,
-            conaffinity=0,
+            name=f"{name}_sole", type=mujoco.mjtGeom.mjGEOM_BOX, pos=box.center, quat=_quat_from_axes(box.axes),
+            size=box.half_sizes, rgba=_SOLE, contype=1, conaffinity=0,
         )
         return
+    taper = LIMB_TAPER.get(segmentation.segments[joint])
     for index, ((start, end), mass) in enumerate(zip(joint_pieces, joint_masses)):
         length = float(np.linalg.norm(end - start))
         if length < 1e-9:
             continue
-        radius = capsule_radius(mass, length)
-        direction = (end - start) / length
-        geom_name = f"{name}_bone{index}"
-        if length <= 2 * radius:
-            body.add_geom(
-                name=geom_name, type=geom_type.mjGEOM_SPHERE, pos=(start + end) / 2 - rest, size=[radius, 0, 0],
-                rgba=_SKIN, contype=1, conaffinity=0,
-            )
+        if taper is None or len(joint_pieces) > 1:
+            _add_capsule(body, f"{name}_bone{index}", start - rest, end - rest, capsule_radius(mass, length))
             continue
-        body.add_geom(
-            name=geom_name,
-            type=geom_type.mjGEOM_CAPSULE,
-            fromto=np.concatenate([start + radius * direction - rest, end - radius * direction - rest]),
-            size=[radius, 0, 0],
-            rgba=_SKIN,
-            contype=1,
-            conaffinity=0,
-        )
+        # A long limb bone narrows towards its distal joint: two capsules, each over half the bone,
+        # whose radii keep the ratio and together hold the bone's volume (as cylinders).
+        proximal = float(np.sqrt(2 * mass / BODY_DENSITY / (np.pi * length * (1 + taper**2))))
+        middle = (start + end) / 2
+        _add_capsule(body, f"{name}_bone{index}", start - rest, middle - rest, proximal, keep_end=True)
+        _add_capsule(body, f"{name}_bone{index}_distal", middle - rest, end - rest, taper * proximal, keep_start=True)
+
+
+def _add_capsule(body, name, start, end, radius, keep_start=False, keep_end=False) -> None:  # noqa: ANN001
+    """A capsule whose rounded ends reach ``start`` and ``end`` (a sphere when too short for one);
+    ``keep_start`` / ``keep_end`` put that end's cap centre on the point instead, for overlapping halves."""
+    length = float(np.linalg.norm(end - start))
+    direction = (end - start) / length
+    first = start if keep_start else start + radius * direction
+    last = end if keep_end else end - radius * direction
+    common = {"rgba": _SKIN, "contype": 1, "conaffinity": 0}
+    if np.dot(last - first, direction) <= 0:
+        body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_SPHERE, pos=(start + end) / 2, size=[radius, 0, 0], **common)
+        return
+    body.add_geom(
+        name=name, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=np.concatenate([first, last]), size=[radius, 0, 0], **common
+    )
 
 
 def _quat_from_axes(axes: np.ndarray) -> np.ndarray:
