@@ -231,7 +231,9 @@ def test_no_pictures_needs_no_rendering(comparison, tmp_path, monkeypatch):
         raise AssertionError("rendered although 0 frames were asked for")
 
     monkeypatch.setattr(pictures, "render_frames", no_gl)
-    text = html_report.write_report(tmp_path / "r.html", comparison, frames=0).read_text()
+    written = html_report.write_report(tmp_path / "r.html", comparison, frames=0)
+    text = written.path.read_text()
+    assert set(written.seconds) == {"edit", "check naive", "check edited", "plots"}
     assert "Not rendered" in text and "Filmstrip" not in text
 
 

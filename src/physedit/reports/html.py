@@ -20,6 +20,7 @@ import math
 import os
 import time
 from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 from physedit.editing.evaluation import PENETRATION_LIMIT_MM, PLANTED_LIMIT_MM, SLIDE_LIMIT_MM
@@ -282,6 +283,7 @@ def document(
     frames: int = 6,
     size: tuple[int, int] = (320, 240),
     inputs: Mapping[str, object] | None = None,
+    timings: dict[str, float] | None = None,
 ) -> Iterator[str]:
     """The report as consecutive pieces of HTML text (plots and pictures are made on the way).
 
@@ -289,13 +291,16 @@ def document(
         comparison: What to report (``physedit.reports.comparison.compare``).
         frames: Frames per filmstrip; 0 renders no pictures (and needs no OpenGL).
         size: (width, height) of each rendered frame [px].
-        inputs: Extra facts for the inputs table, shown first (e.g. the command line).
+        inputs: Extra facts for the inputs table, shown first (e.g. the threshold overrides).
+        timings: A dict that receives the wall-clock seconds per stage: the comparison's, then
+            "plots" and "pictures" (the report's Timings table lists the same).
     """
     from physedit import __version__
 
     if frames < 0:
         raise ParameterError(f"frames must be >= 0, got {frames}")
-    timings = dict(comparison.seconds)
+    timings = {} if timings is None else timings
+    timings.update(comparison.seconds)
     title = f"physedit report: {Path(comparison.original.source or 'motion').name} on {comparison.terrain.name}"
     yield (
         f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n<title>{_e(title)}</title>\n'
@@ -314,6 +319,20 @@ def document(
     yield "</body>\n</html>\n"
 
 
+@dataclass(frozen=True)
+class WrittenReport:
+    """A report on disk.
+
+    Attributes:
+        path: Where it was written.
+        seconds: Wall-clock seconds per stage: "edit", "check naive", "check edited", "plots",
+            "pictures" (when rendered).
+    """
+
+    path: Path
+    seconds: Mapping[str, float]
+
+
 def write_report(
     path: str | os.PathLike,
     comparison: Comparison,
@@ -321,13 +340,13 @@ def write_report(
     frames: int = 6,
     size: tuple[int, int] = (320, 240),
     inputs: Mapping[str, object] | None = None,
-) -> Path:
+) -> WrittenReport:
     """Write the HTML report to ``path`` atomically: the file appears complete or not at all.
 
-    Arguments as for ``document``. Returns the path written.
+    Arguments as for ``document``.
     """
-    path = Path(path)
+    path, timings = Path(path), {}
     with open_atomic(path) as stream:
-        for piece in document(comparison, frames=frames, size=size, inputs=inputs):
+        for piece in document(comparison, frames=frames, size=size, inputs=inputs, timings=timings):
             stream.write(piece)
-    return path
+    return WrittenReport(path, timings)

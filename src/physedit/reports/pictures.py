@@ -126,10 +126,13 @@ def picture_scene(
 
 
 def _open_renderer(model: mujoco.MjModel, width: int, height: int) -> mujoco.Renderer:
+    largest = (model.vis.global_.offwidth, model.vis.global_.offheight)
+    if not (0 < width <= largest[0] and 0 < height <= largest[1]):
+        raise ParameterError(
+            f"picture size must be within 1 x 1 and {largest[0]} x {largest[1]} px, got {width} x {height}"
+        )
     try:
         return mujoco.Renderer(model, height=height, width=width)
-    except ValueError:
-        raise
     except Exception as error:
         raise PhyseditError(
             "cannot make an OpenGL context for offscreen rendering (mujoco was imported with MUJOCO_GL="
