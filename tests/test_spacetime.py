@@ -35,10 +35,10 @@ class WavySurface:
     def height(self, xy):
         return self.a * np.sin(self.k * xy[..., 0]) * np.cos(self.k * xy[..., 1])
 
-    def vertical_distance(self, points):
+    def vertical_distance(self, points, outside="raise"):
         return points[..., 2] - self.height(points[..., :2])
 
-    def normal_at(self, xy):
+    def normal_at(self, xy, outside="raise"):
         x, y = xy[..., 0], xy[..., 1]
         hx = self.a * self.k * np.cos(self.k * x) * np.cos(self.k * y)
         hy = -self.a * self.k * np.sin(self.k * x) * np.sin(self.k * y)

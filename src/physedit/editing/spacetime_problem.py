@@ -40,11 +40,14 @@ STATIC_JOINT_TOLERANCE_RAD = 1e-6
 
 
 class Surface(Protocol):
-    """What the clearance constraints need of a terrain (physedit.terrain.Terrain provides it)."""
+    """What the clearance constraints need of a terrain (physedit.terrain.Terrain provides it).
 
-    def vertical_distance(self, points: np.ndarray) -> np.ndarray: ...
+    Queries pass outside="clamp": a trial step of the line search may carry a foot off the footprint.
+    """
 
-    def normal_at(self, xy: np.ndarray) -> np.ndarray: ...
+    def vertical_distance(self, points: np.ndarray, outside: str = "raise") -> np.ndarray: ...
+
+    def normal_at(self, xy: np.ndarray, outside: str = "raise") -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -240,7 +243,7 @@ class SpacetimeProblem:
         if self.clearance_points is not None:
             keep = ~self.skip
             positions = self.clearance_points.positions(poses)
-            height[keep] = self.surface.vertical_distance(positions[keep]) - self.margin_m
+            height[keep] = self.surface.vertical_distance(positions[keep], outside="clamp") - self.margin_m
         return height
 
     # --- first derivatives ---
@@ -272,7 +275,7 @@ class SpacetimeProblem:
             pick = np.flatnonzero(points == p)
             c = self.clearance_points
             position, jacobian = self._point_block(state, int(c.joints[p]), c.offsets[p], frames[pick])
-            normal = self.surface.normal_at(position[:, :2])
+            normal = self.surface.normal_at(position[:, :2], outside="clamp")
             gradient = normal / normal[:, 2:3]  # d(z - H(x, y)) = (-dH/dx, -dH/dy, 1)
             rows[pick] = np.einsum("ki,kid->kd", gradient, jacobian)
         return frames, rows
