@@ -85,3 +85,37 @@ def test_centre_of_mass_matches_mujoco():
         data.qpos[:] = r.qpos[frame]
         mujoco.mj_forward(humanoid.model, data)
         assert com[frame] == pytest.approx(data.subtree_com[humanoid.body_ids[0]], abs=1e-9)
+
+
+def test_batched_contact_solver_is_optimal_and_matches_scipy_nnls():
+    """The Newton solver on the dual meets the optimality conditions, and does at least as well as
+    scipy's NNLS on the stacked problem (which stops earlier on the few ill-conditioned frames)."""
+    from scipy.optimize import nnls
+
+    from physedit.physics.dynamics import best_magnitudes
+
+    rng = np.random.default_rng(7)
+    frames, count, rho = 200, 24, 1e-3
+    up = np.abs(rng.normal(1.0, 0.3, (frames, count, 1)))
+    edges = np.concatenate([rng.normal(0.0, 0.5, (frames, count, 2)), up], axis=2)
+    edges /= np.linalg.norm(edges, axis=2, keepdims=True)
+    levers = rng.normal(0.0, 0.2, (frames, count, 3))
+    columns = np.concatenate([edges, np.cross(levers, edges)], axis=2)
+    columns[rng.random((frames, count)) < 0.3] = 0.0
+    targets = np.concatenate([rng.normal(0.0, 0.2, (frames, 2)), rng.normal(1.0, 0.3, (frames, 1)), rng.normal(0.0, 0.05, (frames, 3))], axis=1)
+    ours = best_magnitudes(columns, targets, rho)
+
+    def objective(frame: int, magnitudes: np.ndarray) -> float:
+        return float(np.sum((columns[frame].T @ magnitudes - targets[frame]) ** 2) + rho**2 * np.sum(magnitudes**2))
+
+    close = 0
+    for frame in range(frames):
+        stacked = np.vstack([columns[frame].T, rho * np.eye(count)])
+        reference, _ = nnls(stacked, np.concatenate([targets[frame], np.zeros(count)]))
+        assert objective(frame, ours[frame]) <= objective(frame, reference) + 1e-15
+        close += np.abs(ours[frame] - reference).max() < 1e-6
+        # KKT: lambda = max(0, C^T y) with y the residual over rho^2.
+        dual = (targets[frame] - columns[frame].T @ ours[frame]) / rho**2
+        assert ours[frame] == pytest.approx(np.maximum(columns[frame] @ dual, 0.0), abs=1e-4)  # y = r / rho^2 amplifies rounding
+    assert close >= 0.95 * frames
+    assert np.all(ours >= 0) and np.all(ours[np.all(columns == 0, axis=2)] == 0)

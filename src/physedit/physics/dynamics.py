@@ -6,7 +6,7 @@ compensation plus the rate of change of momentum. The ground can supply it only 
 points in support, within friction cones (a 4-sided pyramid, coefficient ``friction``): the contact
 forces are the non-negative combination of cone edges that comes closest to the needed wrench
 (least squares with the moment in [N m] divided by the body height, and a tiny Tikhonov term so
-the split between points is the least-force one). What is left is the root residual wrench: the
+the split between points is the least-force one; see ``best_magnitudes``). What is left is the root residual wrench: the
 help from nowhere the motion needs. MuJoCo's own soft-contact inverse is not used because its
 contact forces follow from penetration depth and solver stiffness, not from the motion.
 
@@ -32,6 +32,8 @@ from physedit.physics.replay import Replay
 _REGULARISATION = 1e-3
 #: Friction pyramid edges per contact point.
 _EDGES = 4
+#: Newton steps on the contact problem's dual before a frame is left to NNLS.
+NEWTON_STEPS = 12
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,27 +143,52 @@ def inverse_dynamics(
     columns = np.concatenate([edges, np.cross(levers[:, :, None, :], edges) / scale_length], axis=-1) / weight
     targets = np.concatenate([needed_force, needed_moment / scale_length], axis=1) / weight
     frames, count = support_active.shape
-    forces = np.zeros((frames, count, 3))
-    # One stacked system [C; rho I] lambda ~ [b; 0] per number of cone edges, filled in place.
-    systems = {}
-    for frame in np.flatnonzero(support_active.any(axis=1)):
-        active = np.flatnonzero(support_active[frame])
-        size = len(active) * _EDGES
-        if size not in systems:
-            matrix = np.zeros((6 + size, size))
-            matrix[6:] = (_REGULARISATION / weight) * np.eye(size)
-            systems[size] = (matrix, np.zeros(6 + size))
-        matrix, target = systems[size]
-        matrix[:6] = columns[frame, active].reshape(size, 6).T
-        target[:6] = targets[frame]
-        magnitudes, _ = nnls(matrix, target)
-        forces[frame, active] = np.einsum("ae,aek->ak", magnitudes.reshape(-1, _EDGES), edges[frame, active])
+    columns = np.where(support_active[:, :, None, None], columns, 0.0).reshape(frames, count * _EDGES, 6)
+    magnitudes = best_magnitudes(columns, targets, _REGULARISATION / weight)
+    forces = np.einsum("tke,tkej->tkj", magnitudes.reshape(frames, count, _EDGES), edges)
 
     contact_force = forces.sum(axis=1)
     contact_moment = np.cross(levers, forces).sum(axis=1)
     torques = qfrc - _contact_generalised_forces(replay, poses, support_points, support_joints, forces)
     torques[:, 0:6] = 0.0
     return Dynamics(com, needed_force, needed_moment, contact_force, contact_moment, forces, torques)
+
+
+def best_magnitudes(columns: np.ndarray, targets: np.ndarray, regularisation: float) -> np.ndarray:
+    """Shape (T, n): per frame, lambda >= 0 minimising |C lambda - b|^2 + rho^2 |lambda|^2.
+
+    The problem is strongly convex and its dual is six-dimensional: at the optimum
+    lambda = max(0, C^T y) where (rho^2 I + C_S C_S^T) y = b for the set S of columns with
+    c_k . y > 0. Newton's method on that piecewise-linear equation guesses S (all columns first),
+    solves the 6 x 6 system for every frame at once and repeats until S stops changing, which makes
+    the result exact; most frames settle within a few steps. Frames still changing after
+    NEWTON_STEPS go to scipy's NNLS on the stacked problem [C; rho I] lambda ~ [b; 0].
+
+    Args:
+        columns: Shape (T, n, 6), the columns c_k per frame (zero rows for edges not in contact).
+        targets: Shape (T, 6), b per frame.
+        regularisation: rho.
+    """
+    frames, count, rows = columns.shape
+    magnitudes = np.zeros((frames, count))
+    used = np.any(columns != 0.0, axis=2)
+    pending = np.flatnonzero(used.any(axis=1))
+    guess = used[pending].astype(float)
+    damping = regularisation**2 * np.eye(rows)
+    for _ in range(NEWTON_STEPS):
+        if pending.size == 0:
+            break
+        block = columns[pending]
+        dual = np.linalg.solve(damping + (block.transpose(0, 2, 1) * guess[:, None, :]) @ block, targets[pending, :, None])
+        reach = (block @ dual)[..., 0]
+        positive = (reach > 0).astype(float)
+        settled = np.all(positive == guess, axis=1)
+        magnitudes[pending[settled]] = np.maximum(reach[settled], 0.0)
+        pending, guess = pending[~settled], positive[~settled]
+    for frame in pending:
+        stacked = np.vstack([columns[frame].T, regularisation * np.eye(count)])
+        magnitudes[frame], _ = nnls(stacked, np.concatenate([targets[frame], np.zeros(count)]))
+    return magnitudes
 
 
 def _contact_generalised_forces(
