@@ -22,6 +22,7 @@ from physedit.motion import (
     write_bvh,
 )
 from physedit.physics import CheckReport, check
+from physedit.physics.tracking import TrackResult, track
 from physedit.terrain import Terrain, load_terrain
 
 __version__ = "0.1.0"
@@ -39,6 +40,7 @@ __all__ = [
     "Skeleton",
     "SolverError",
     "Terrain",
+    "TrackResult",
     "check",
     "detect_contacts",
     "edit",
@@ -47,6 +49,7 @@ __all__ = [
     "point_positions",
     "read_bvh",
     "read_constraints",
+    "track",
     "transplant",
     "world_poses",
     "write_bvh",

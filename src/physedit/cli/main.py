@@ -10,7 +10,7 @@ import warnings
 from physedit.errors import PhyseditError, PhyseditWarning
 
 #: Subcommand modules under physedit.cli, in the order the help lists them.
-COMMANDS = ("info", "contacts", "terrain", "edit", "check", "report")
+COMMANDS = ("info", "contacts", "terrain", "edit", "check", "track", "report")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,229 @@
+"""The tracking model: the check's scene recompiled for closed-loop simulation.
+
+It starts from ``physics.scene.build_scene`` (the humanoid on the terrain's height field or a plane)
+and changes only what tracking needs:
+
+- joints that never leave the rest pose in the reference (CMU's LHipJoint, RHipJoint and the
+  shoulders) are welded: each sits at its parent's origin, so with a ball joint there the tiny body
+  between them (the Hips) can spin against its children almost for free, which makes the dynamics
+  ill-conditioned without moving the skeleton;
+- the time step divides the reference's frame time into whole steps of about ``timestep`` [s], with
+  MuJoCo's implicitfast integrator and dense constraint Jacobians (the servo reads them);
+- ``actuators="position"`` replaces the humanoid's motors by position servos (the sampler's plant),
+  with gains low enough to stay stable when their force saturates (see ``servo_gains``);
+- ``residual=True`` adds six motors on the free joint: the root residual wrench.
+
+Every actuator keeps its human-scale limit; nothing else pushes the body.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from physedit.errors import ParameterError
+from physedit.motion import rotations
+from physedit.motion.motion import Motion
+from physedit.physics.humanoid import Humanoid
+from physedit.physics.scene import build_scene
+
+#: Simulation time step aimed at [s]; the actual one divides the frame time evenly.
+DEFAULT_TIMESTEP = 0.002
+#: A joint whose reference rotation never exceeds this angle [rad] is welded.
+STILL_ANGLE = 1e-6
+#: Position servos: stiffness per unit of torque limit [1/rad] (300 N m -> 900 N m/rad).
+STIFFNESS_PER_LIMIT = 3.0
+#: Position servos: damping time constant kv / kp [s].
+DAMPING_TIME = 0.05
+#: Position servos stay explicitly stable: kp dt^2 / I and kv dt / I at most these.
+MAX_STIFFNESS_STEP = 0.15
+MAX_DAMPING_STEP = 0.5
+_ACTUATOR_KINDS = ("motor", "position")
+
+
+@dataclass(frozen=True, eq=False)
+class TrackingModel:
+    """A compiled tracking model and how its coordinates map to the humanoid's.
+
+    Attributes:
+        humanoid: The humanoid it was built from.
+        model: The compiled MuJoCo model.
+        frame_steps: Simulation steps per reference frame.
+        ground_geom: Id of the ground geom.
+        qpos_from_humanoid: Shape (nq,), the humanoid qpos index of each tracking qpos entry.
+        dof_from_humanoid: Shape (nv,), the humanoid DoF index of each tracking DoF.
+        actuator_dofs: Shape (nu,), the DoF each actuator drives.
+        torque_limits: Shape (nu,), each actuator's force limit [N m] ([N] for the root's forces).
+        residual_actuators: Indices of the six root-residual motors (empty without ``residual``).
+        body_ids: Shape (J,), body id of each skeleton joint.
+        welded: Names of the joints welded in this model.
+        actuators: "motor" or "position".
+    """
+
+    humanoid: Humanoid
+    model: mujoco.MjModel
+    frame_steps: int
+    ground_geom: int
+    qpos_from_humanoid: np.ndarray
+    dof_from_humanoid: np.ndarray
+    actuator_dofs: np.ndarray
+    torque_limits: np.ndarray
+    residual_actuators: np.ndarray
+    body_ids: np.ndarray
+    welded: tuple[str, ...]
+    actuators: str
+
+    @property
+    def timestep(self) -> float:
+        return float(self.model.opt.timestep)
+
+    @property
+    def joint_actuators(self) -> np.ndarray:
+        """Indices of the actuators on the skeleton's joints (all but the residual ones)."""
+        return np.setdiff1d(np.arange(self.model.nu), self.residual_actuators)
+
+    def body_set(self, segments: tuple[str, ...]) -> np.ndarray:
+        """Body ids of the skeleton joints whose segment is one of ``segments`` ("foot", "hand")."""
+        chosen = [j for j, segment in enumerate(self.humanoid.segmentation.segments) if segment in segments]
+        return self.body_ids[chosen]
+
+
+def still_joints(motion: Motion) -> tuple[str, ...]:
+    """Names of the non-root joints whose rotation stays at the rest pose through the whole motion."""
+    angles = rotations.angle_between(motion.rotations_wxyz, rotations.IDENTITY_WXYZ).max(axis=0)
+    return tuple(name for joint, name in enumerate(motion.skeleton.joint_names) if joint > 0 and angles[joint] < STILL_ANGLE)
+
+
+def frame_steps_for(fps: float, timestep: float = DEFAULT_TIMESTEP) -> int:
+    """Whole simulation steps per frame giving a step closest to ``timestep`` [s]."""
+    if not timestep > 0:
+        raise ParameterError(f"timestep must be a positive number of seconds, got {timestep}")
+    return max(1, round(1.0 / (fps * timestep)))
+
+
+def servo_gains(inertia: np.ndarray, limits: np.ndarray, timestep: float) -> tuple[np.ndarray, np.ndarray]:
+    """Position-servo stiffness [N m/rad] and damping [N m s/rad] per DoF.
+
+    Stiff in proportion to the torque limit, but never so stiff that the explicit part of the step
+    (which is all there is once the force saturates and MuJoCo drops the implicit derivative)
+    becomes unstable for the DoF's own inertia ``inertia`` [kg m^2].
+    """
+    stiffness = np.minimum(STIFFNESS_PER_LIMIT * limits, MAX_STIFFNESS_STEP * inertia / timestep**2)
+    damping = np.minimum(stiffness * DAMPING_TIME, MAX_DAMPING_STEP * inertia / timestep)
+    return stiffness, damping
+
+
+def build_tracking_model(
+    humanoid: Humanoid,
+    motion: Motion,
+    terrain: object | None = None,
+    *,
+    actuators: str = "motor",
+    residual: bool = False,
+    timestep: float = DEFAULT_TIMESTEP,
+    friction: float | None = None,
+) -> TrackingModel:
+    """The tracking model of ``humanoid`` on ``terrain`` (None: the plane z = 0) for ``motion``.
+
+    Args:
+        humanoid: The humanoid built for the motion's skeleton.
+        motion: The reference (its frame rate sets the step, its still joints are welded).
+        terrain: A ``physedit.terrain.Terrain`` or None.
+        actuators: "motor" (the humanoid's torque motors) or "position" (position servos).
+        residual: Add the six root-residual motors.
+        timestep: Step aimed at [s].
+        friction: Ground friction; None keeps the scene's default.
+    """
+    if actuators not in _ACTUATOR_KINDS:
+        raise ParameterError(f"actuators must be one of {_ACTUATOR_KINDS}, got {actuators!r}")
+    steps = frame_steps_for(motion.fps, timestep)
+    scene = build_scene(humanoid, terrain) if friction is None else build_scene(humanoid, terrain, friction=friction)
+    spec = mujoco.MjSpec.from_string(scene.xml)
+    welded = still_joints(motion)
+    for actuator in list(spec.actuators):
+        if actuator.target in welded or actuators == "position":
+            spec.delete(actuator)
+    for joint in list(spec.joints):
+        if joint.name in welded:
+            spec.delete(joint)
+    spec.option.timestep = 1.0 / (motion.fps * steps)
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+    if actuators == "position":
+        _add_position_servos(spec, humanoid, motion, spec.option.timestep)
+    if residual:
+        _add_residual_motors(spec, humanoid)
+    return _record(humanoid, spec.compile(), steps, welded, actuators)
+
+
+def _rest_inertia(humanoid: Humanoid, motion: Motion) -> np.ndarray:
+    """Shape (nv,): the diagonal of the humanoid's mass matrix in the motion's first pose [kg m^2]."""
+    from physedit.physics.replay import motion_to_qpos
+
+    data = mujoco.MjData(humanoid.model)
+    data.qpos[:] = motion_to_qpos(motion[:1], humanoid)[0]
+    mujoco.mj_forward(humanoid.model, data)
+    full = np.zeros((humanoid.model.nv, humanoid.model.nv))
+    mujoco.mj_fullM(humanoid.model, data, full)
+    return np.diag(full)
+
+
+def _add_position_servos(spec: mujoco.MjSpec, humanoid: Humanoid, motion: Motion, timestep: float) -> None:
+    """Three position servos per ball joint, acting on the rotation vector's components (MuJoCo's ball-joint length)."""
+    inertia = _rest_inertia(humanoid, motion)
+    stiffness, damping = servo_gains(inertia, humanoid.torque_limits, timestep)
+    base = humanoid.model
+    for joint in spec.joints:
+        if joint.type != mujoco.mjtJoint.mjJNT_BALL:
+            continue
+        first = base.jnt_dofadr[mujoco.mj_name2id(base, mujoco.mjtObj.mjOBJ_JOINT, joint.name)]
+        for axis in range(3):
+            dof = first + axis
+            gear = np.zeros(6)
+            gear[axis] = 1.0
+            limit = humanoid.torque_limits[dof]
+            spec.add_actuator(
+                name=f"{joint.name}_{'xyz'[axis]}", target=joint.name, trntype=mujoco.mjtTrn.mjTRN_JOINT, gear=gear,
+                gaintype=mujoco.mjtGain.mjGAIN_FIXED, gainprm=[stiffness[dof]] + [0.0] * 9,
+                biastype=mujoco.mjtBias.mjBIAS_AFFINE, biasprm=[0.0, -stiffness[dof], -damping[dof]] + [0.0] * 7,
+                forcelimited=mujoco.mjtLimited.mjLIMITED_TRUE, forcerange=[-limit, limit],
+                ctrllimited=mujoco.mjtLimited.mjLIMITED_FALSE,
+            )
+
+
+def _add_residual_motors(spec: mujoco.MjSpec, humanoid: Humanoid) -> None:
+    """Six unlimited motors on the free joint: forces in world axes, moments in the root's frame."""
+    root = humanoid.skeleton.joint_names[0]
+    for axis in range(6):
+        gear = np.zeros(6)
+        gear[axis] = 1.0
+        spec.add_actuator(
+            name=f"residual_{axis}", target=root, trntype=mujoco.mjtTrn.mjTRN_JOINT, gear=gear,
+            ctrllimited=mujoco.mjtLimited.mjLIMITED_FALSE,
+        )
+
+
+def _record(humanoid: Humanoid, model: mujoco.MjModel, steps: int, welded: tuple[str, ...], actuators: str) -> TrackingModel:
+    base = humanoid.model
+    qpos_map, dof_map = [], []
+    sizes = {int(mujoco.mjtJoint.mjJNT_FREE): (7, 6), int(mujoco.mjtJoint.mjJNT_BALL): (4, 3)}
+    for joint in range(model.njnt):
+        source = mujoco.mj_name2id(base, mujoco.mjtObj.mjOBJ_JOINT, model.joint(joint).name)
+        nq, nv = sizes.get(int(model.jnt_type[joint]), (1, 1))
+        qpos_map.extend(range(base.jnt_qposadr[source], base.jnt_qposadr[source] + nq))
+        dof_map.extend(range(base.jnt_dofadr[source], base.jnt_dofadr[source] + nv))
+    dof_map = np.array(dof_map)
+    actuator_dofs = np.array([
+        model.jnt_dofadr[model.actuator_trnid[i, 0]] + int(np.argmax(np.abs(model.actuator_gear[i, :6])))
+        for i in range(model.nu)
+    ], dtype=int)
+    residual = np.array([i for i in range(model.nu) if model.actuator(i).name.startswith("residual_")], dtype=int)
+    limits = humanoid.torque_limits[dof_map][actuator_dofs]
+    limits[residual] = np.inf
+    body_ids = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in humanoid.skeleton.joint_names])
+    ground = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ground")
+    return TrackingModel(
+        humanoid, model, steps, ground, np.array(qpos_map), dof_map, actuator_dofs, limits, residual, body_ids, welded, actuators
+    )

@@ -1,0 +1,182 @@
+"""The servo: inverse dynamics through MuJoCo's own soft contacts, with PD feedback on the reference.
+
+At every step the servo asks for accelerations that track the reference,
+
+    a_joint = qacc_ref + w^2 e + 2 zeta w de        (e = log(q^-1 q_ref) per ball joint)
+    a_root  = qacc_ref + k_p e + k_d de             (root position and orientation)
+
+and ``mj_inverse`` at the simulated state turns accelerations into generalised forces, contact
+forces included: MuJoCo's soft contact model makes the contact force a function of the
+acceleration, so inverse and forward dynamics agree. The joints' part is what the motors must give;
+the six root rows r must be zero, since nothing may push the root. The servo therefore changes the
+accelerations by the least (weighted) amount that cancels r, damped Gauss-Newton steps on
+
+    phi(a) = r(a)^T G r(a) + c |a - a_des|^2_W,      G = (M^-1)_root,
+
+with dr/da = M_root + J^T D J (the active contact rows' stiffness). G weighs the residual by the
+acceleration error it would cause. Balance comes from this: pushing the stance feet against the
+ground is what cancels the root residual, within the friction cones and the soles' extent, and
+whatever cannot be cancelled shows as the root falling behind its reference, which the root
+feedback then acts on. The torques go to the humanoid's motors, clipped to their limits.
+
+With a root residual allowed (``residual=True``) the residual term of phi is priced down by
+``residual_price`` and the residual motors apply r of the chosen accelerations, which the
+simulation then realises exactly: the contacts still take all they can at little cost (their
+stiffness makes the needed acceleration changes tiny), and what they cannot give, the weight of a
+hovering body, say, is the help the motion needs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from physedit.errors import ParameterError
+from physedit.motion import rotations
+from physedit.physics.tracking.model import TrackingModel
+from physedit.physics.tracking.reference import Reference
+
+_BALL = int(mujoco.mjtJoint.mjJNT_BALL)
+
+
+@dataclass(frozen=True)
+class ServoGains:
+    """Feedback gains and solver settings of the servo.
+
+    Attributes:
+        joint_frequency: Natural frequency w of the joints' closed loop [rad/s].
+        joint_damping_ratio: Damping ratio zeta of the joints' closed loop.
+        root_stiffness: k_p of the root's position and orientation [1/s^2].
+        root_damping: k_d of the root [1/s].
+        root_weight: Weight W of a root acceleration change relative to a joint's.
+        deviation_weight: c, the price of changing accelerations against the root residual.
+        iterations: Gauss-Newton steps per simulation step, at most.
+        residual_price: The residual term's weight in phi when a root residual is allowed.
+    """
+
+    joint_frequency: float = 40.0
+    joint_damping_ratio: float = 1.0
+    root_stiffness: float = 100.0
+    root_damping: float = 20.0
+    root_weight: float = 10.0
+    deviation_weight: float = 0.1
+    iterations: int = 8
+    residual_price: float = 0.003
+
+    def __post_init__(self) -> None:
+        for name in ("joint_frequency", "root_stiffness", "root_damping", "root_weight", "deviation_weight", "residual_price"):
+            if not getattr(self, name) > 0:
+                raise ParameterError(f"servo gain {name} must be positive, got {getattr(self, name)}")
+        if self.iterations < 0:
+            raise ParameterError(f"servo iterations must be >= 0, got {self.iterations}")
+
+
+class InverseDynamicsServo:
+    """Torques for the humanoid's motors that follow a reference (see the module docstring)."""
+
+    def __init__(self, tracking: TrackingModel, reference: Reference, gains: ServoGains = ServoGains(), residual: bool = False):
+        if tracking.actuators != "motor":
+            raise ParameterError("the inverse-dynamics servo drives torque motors: build the model with actuators='motor'")
+        self.tracking = tracking
+        self.reference = reference
+        self.gains = gains
+        model = tracking.model
+        balls = [j for j in range(model.njnt) if model.jnt_type[j] == _BALL]
+        self._quat_index = model.jnt_qposadr[balls][:, None] + np.arange(4)  # (B, 4)
+        self._ball_dofs = (model.jnt_dofadr[balls][:, None] + np.arange(3)).ravel()
+        if residual and tracking.residual_actuators.size != 6:
+            raise ParameterError("residual=True needs a tracking model built with residual=True")
+        self.residual = residual
+        self._weights = np.ones(model.nv)
+        self._weights[:6] = gains.root_weight
+        joints = tracking.joint_actuators
+        self._joint_actuators = joints
+        self._joint_dofs = tracking.actuator_dofs[joints]
+        self._gear = model.actuator_gear[joints, np.argmax(np.abs(model.actuator_gear[joints, :6]), axis=1)]
+        self._full = np.zeros((model.nv, model.nv))
+        self._unit = np.eye(model.nv)[:6].copy()
+        self._inverse_rows = np.zeros((6, model.nv))
+
+    def desired_accelerations(self, data: mujoco.MjData, step: int) -> np.ndarray:
+        """Shape (nv,): the accelerations that would track the reference from the current state."""
+        ref = self.reference
+        gains = self.gains
+        target = ref.qpos[step]
+        error = np.zeros(self.tracking.model.nv)
+        error[:3] = target[:3] - data.qpos[:3]
+        error[3:6] = rotations.log(rotations.multiply(rotations.conjugate(data.qpos[3:7]), target[3:7]))
+        quats = data.qpos[self._quat_index]
+        error[self._ball_dofs] = rotations.log(rotations.multiply(rotations.conjugate(quats), target[self._quat_index])).ravel()
+        rate = ref.qvel[step] - data.qvel
+        w = gains.joint_frequency
+        wanted = ref.qacc[step] + w * w * error + 2.0 * gains.joint_damping_ratio * w * rate
+        wanted[:6] = ref.qacc[step, :6] + gains.root_stiffness * error[:6] + gains.root_damping * rate[:6]
+        return wanted
+
+    def control(self, data: mujoco.MjData, step: int) -> np.ndarray:
+        """Set ``data.ctrl`` for reference step ``step`` (call after ``mj_step1``).
+
+        Returns:
+            Shape (6,), the residual wrench applied (residual mode) or the root residual the
+            contacts could not cancel (otherwise); generalised force on the free joint: force [N]
+            in world axes, moment [N m] in the root's frame.
+        """
+        model = self.tracking.model
+        wanted = self.desired_accelerations(data, step)
+        cost = self.gains.deviation_weight * self._weights
+        mujoco.mj_solveM(model, data, self._inverse_rows, self._unit)
+        chol = np.linalg.cholesky(self._inverse_rows[:, :6] + 1e-12 * np.eye(6))
+        if self.residual:
+            chol *= np.sqrt(self.gains.residual_price)
+
+        data.qacc[:] = wanted
+        mujoco.mj_inverse(model, data)
+        best = wanted.copy()
+        residual = data.qfrc_inverse[:6].copy()
+        scaled = chol.T @ residual
+        best_phi = float(scaled @ scaled)
+        step_size = 1.0
+        for _ in range(self.gains.iterations):
+            if best_phi < 1e-8:
+                break
+            slope = chol.T @ self._root_slope(data)  # (6, nv)
+            gradient = slope.T @ scaled + cost * (best - wanted)
+            # (S^T S + diag(cost))^-1 g by Woodbury: 6x6 instead of nv x nv.
+            weighted = slope / cost
+            delta = -(gradient / cost - weighted.T @ np.linalg.solve(np.eye(6) + weighted @ slope.T, weighted @ gradient))
+            data.qacc[:] = best + step_size * delta
+            mujoco.mj_inverse(model, data)
+            trial = chol.T @ data.qfrc_inverse[:6]
+            change = data.qacc - wanted
+            phi = float(trial @ trial + change @ (cost * change))
+            if phi < best_phi:
+                best[:] = data.qacc
+                best_phi, scaled, residual = phi, trial, data.qfrc_inverse[:6].copy()
+                step_size = 1.0
+            else:
+                step_size *= 0.3
+                data.qacc[:] = best
+                mujoco.mj_inverse(model, data)
+        if not np.array_equal(data.qacc, best):
+            data.qacc[:] = best
+            mujoco.mj_inverse(model, data)
+        data.ctrl[self._joint_actuators] = np.clip(data.qfrc_inverse[self._joint_dofs] / self._gear, -1.0, 1.0)
+        if self.residual:
+            data.ctrl[self.tracking.residual_actuators] = residual
+        return residual
+
+    def _root_slope(self, data: mujoco.MjData) -> np.ndarray:
+        """Shape (6, nv): d(root rows of qfrc_inverse) / d(qacc) at the current inverse solution."""
+        model = self.tracking.model
+        mujoco.mj_fullM(model, data, self._full)
+        slope = self._full[:6].copy()
+        rows = data.nefc
+        if rows:
+            jacobian = data.efc_J[: rows * model.nv].reshape(rows, model.nv)
+            active = data.efc_force[:rows] > 0
+            if active.any():
+                pushing = jacobian[active]
+                slope += (pushing[:, :6].T * data.efc_D[:rows][active]) @ pushing
+        return slope

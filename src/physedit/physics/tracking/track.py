@@ -1,0 +1,107 @@
+"""``physedit.track``: can a simulated body perform the motion? Closed-loop tracking in MuJoCo.
+
+The humanoid of the physics check starts in the motion's first pose and velocity on the terrain
+and is driven by its own actuators only (human-scale limits), under gravity and contacts. The
+``servo`` controller (inverse dynamics through the soft contacts, ``servo``) is the fast default;
+``sampling`` searches PD-target offsets window by window in batched rollouts (``sampling``).
+``residual=True`` lets a root wrench help and reports how much help the motion needed.
+"""
+
+from __future__ import annotations
+
+import time
+
+from physedit.errors import ParameterError
+from physedit.motion.motion import Motion
+from physedit.physics.anthropometry import DEFAULT_BODY_MASS
+from physedit.physics.humanoid import Humanoid, build_humanoid
+from physedit.physics.tracking.failure import FallDetector
+from physedit.physics.tracking.metrics import track_metrics
+from physedit.physics.tracking.model import DEFAULT_TIMESTEP, build_tracking_model
+from physedit.physics.tracking.reference import DEFAULT_LOWPASS_HZ, build_reference
+from physedit.physics.tracking.export import simulated_motion
+from physedit.physics.tracking.result import TrackResult
+from physedit.physics.tracking.sampling import SamplerSettings, run_sampler
+from physedit.physics.tracking.servo import InverseDynamicsServo, ServoGains
+from physedit.physics.tracking.simulate import Progress, run_servo
+
+CONTROLLERS = ("servo", "sampling")
+
+
+def track(
+    motion: Motion,
+    terrain: object | None = None,
+    controller: str = "servo",
+    residual: bool = False,
+    seed: int = 0,
+    *,
+    body_mass: float = DEFAULT_BODY_MASS,
+    humanoid: Humanoid | None = None,
+    gains: ServoGains | None = None,
+    sampler: SamplerSettings | None = None,
+    thresholds: dict | None = None,
+    timestep: float = DEFAULT_TIMESTEP,
+    lowpass_hz: float | None = DEFAULT_LOWPASS_HZ,
+    progress: Progress | None = None,
+    stop_at_fall: bool = True,
+) -> TrackResult:
+    """Track ``motion`` with a simulated humanoid on ``terrain``.
+
+    Args:
+        motion: The reference (at least 3 frames).
+        terrain: A ``physedit.terrain.Terrain``, or None for the plane z = 0.
+        controller: "servo" or "sampling".
+        residual: Allow a root residual wrench (servo only) and report it as help needed.
+        seed: Seed of the sampler's random offsets (the servo is deterministic).
+        body_mass: Humanoid mass [kg] when ``humanoid`` is not given.
+        humanoid: A humanoid built for the motion's skeleton.
+        gains: Servo gains (defaults: ``ServoGains()``).
+        sampler: Sampler settings (defaults: ``SamplerSettings()``).
+        thresholds: Overrides of the tracking metrics' thresholds (name -> value, None: report only).
+        timestep: Simulation step aimed at [s] (the actual one divides the frame time).
+        lowpass_hz: Cut-off of the reference velocities' and accelerations' low-pass [Hz].
+        progress: Called as progress(frames_done, frames_total).
+        stop_at_fall: End the simulation at the first fall.
+
+    Returns:
+        The simulated motion, the fall (if any) and the metrics.
+    """
+    if controller not in CONTROLLERS:
+        raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
+    if residual and controller != "servo":
+        raise ParameterError("the residual mode runs with the servo controller")
+    started = time.perf_counter()
+    humanoid = humanoid or build_humanoid(motion.skeleton, body_mass)
+    actuators = "motor" if controller == "servo" else "position"
+    tracking = build_tracking_model(humanoid, motion, terrain, actuators=actuators, residual=residual, timestep=timestep)
+    reference = build_reference(motion, tracking, lowpass_hz)
+    detector = FallDetector(tracking)
+    built = time.perf_counter()
+    if controller == "servo":
+        servo = InverseDynamicsServo(tracking, reference, gains or ServoGains(), residual)
+        recording, fall = run_servo(servo, detector, progress, stop_at_fall)
+    else:
+        recording, fall = run_sampler(
+            tracking, reference, detector, sampler or SamplerSettings(), seed, progress, stop_at_fall, terrain
+        )
+    simulated = time.perf_counter()
+    metrics, series = track_metrics(recording, reference, fall, residual, thresholds)
+    sim_seconds = (recording.num_frames - 1) / motion.fps
+    meta = {
+        "clip": motion.source,
+        "frames": motion.num_frames,
+        "frames_simulated": recording.num_frames,
+        "fps": motion.fps,
+        "duration_s": motion.duration,
+        "terrain": "plane" if terrain is None else getattr(terrain, "name", "terrain"),
+        "controller": controller,
+        "residual": residual,
+        "seed": seed,
+        "body_mass_kg": humanoid.body_mass,
+        "timestep_s": tracking.timestep,
+        "welded_joints": list(tracking.welded),
+        "fall": None if fall is None else {"frame": fall.frame, "time_s": fall.time, "reason": fall.reason, "detail": fall.detail},
+        "real_time_factor": sim_seconds / (simulated - built) if simulated > built else float("inf"),
+        "seconds": {"setup": built - started, "simulation": simulated - built, "metrics": time.perf_counter() - simulated},
+    }
+    return TrackResult(simulated_motion(recording.qpos, tracking, motion), metrics, fall, series, meta)

@@ -1,0 +1,135 @@
+"""Physics tracking: standing is held, hovering and sinking references fail when physics says, seeds repeat.
+
+Expected values come from the construction: a body let go 1 m above the ground falls freely, so its
+root is 0.3 m below the reference after t with v0 t + g t^2 / 2 = 0.3 (v0 the reference's downward
+start speed); a reference that sinks at 0.5 m/s from 0.5 s on leaves a body standing on the ground
+0.5 m above it after 1.5 s.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+from physics_samples import GRAVITY, rest_pose, shifted, standing, walk
+
+from physedit import forward_kinematics
+from physedit.motion import rotations
+from physedit.errors import ParameterError
+from physedit.physics.tracking import SamplerSettings, track
+from physedit.physics.tracking.failure import DEFAULT_MAX_ROOT_DROP
+from physedit.physics.humanoid import build_humanoid
+from physedit.physics.tracking.model import build_tracking_model
+from physedit.physics.tracking.reference import build_reference
+
+#: A quick sampler for the tests: few samples, short windows.
+QUICK = SamplerSettings(samples=8, beam=2, window=0.05, lookahead=0.05)
+
+
+@functools.cache
+def standing_result():  # noqa: ANN201
+    return track(standing())
+
+
+def test_standing_still_is_tracked_for_its_whole_length():
+    motion = standing()
+    result = standing_result()
+    assert result.fall is None and result.passed
+    assert result.motion.num_frames == motion.num_frames
+    assert result["tracked_share"] == 1.0
+    assert result["time_tracked"] == pytest.approx(motion.duration)
+    assert result["mpjpe_global"] < 30.0  # mm
+    assert result["heading_error_mean"] < 2.0  # deg
+    # A body standing still pushes its weight through its feet, inside the support polygon.
+    weight = result.meta["body_mass_kg"] * GRAVITY
+    assert np.median(result.series["foot_force_n"]) == pytest.approx(weight, rel=0.05)
+    assert result["cop_inside_share"] > 0.95
+    assert result["foot_slip_speed_mean"] < 0.02  # m/s
+
+
+def test_mpjpe_matches_physedit_forward_kinematics_of_the_simulated_motion():
+    result = standing_result()
+    simulated = forward_kinematics(result.motion)
+    reference = forward_kinematics(standing())[: simulated.shape[0]]
+    expected = 1000.0 * np.linalg.norm(simulated - reference, axis=2).mean()
+    assert result["mpjpe_global"] == pytest.approx(expected, abs=1e-3)  # MuJoCo and physedit FK agree to 1e-6 m
+    assert result.motion.skeleton is standing().skeleton
+
+
+def test_hovering_reference_fails_when_free_fall_takes_the_root_too_low():
+    motion = shifted(walk()[:72], [0.0, 0.0, 1.0])
+    result = track(motion)
+    assert result.fall is not None and not result.passed
+    assert result.fall.reason == "root_drop"
+    # Free fall from the reference's start velocity: v0 t + g t^2 / 2 = drop limit.
+    tracking = build_tracking_model(build_humanoid(motion.skeleton), motion)
+    down = -build_reference(motion, tracking).qvel[0, 2]
+    expected = (-down + np.sqrt(down**2 + 2 * GRAVITY * DEFAULT_MAX_ROOT_DROP)) / GRAVITY
+    assert result.fall.time == pytest.approx(expected, abs=2.5 / motion.fps)
+    assert result.fall.frame == round(result.fall.time * motion.fps)
+    assert result["time_tracked"] == pytest.approx(result.fall.time)
+    assert result.motion.num_frames == result.fall.frame + 1
+
+
+def test_reference_walking_into_the_ground_fails_at_half_a_metre():
+    motion = standing()
+    times = np.arange(motion.num_frames) / motion.fps
+    sink = np.zeros((motion.num_frames, 3))
+    sink[:, 2] = -0.5 * np.clip(times - 0.5, 0.0, None)
+    result = track(shifted(motion, sink))
+    assert result.fall is not None and result.fall.reason == "deviation"
+    # The body stays on the ground; the reference is 0.5 m below it at 1.5 s.
+    assert result.fall.time == pytest.approx(1.5, abs=0.06)
+
+
+def test_residual_mode_holds_a_hovering_body_with_its_weight():
+    motion = shifted(standing()[:120], [0.0, 0.0, 1.0])
+    result = track(motion, residual=True)
+    assert result.fall is None
+    assert result["residual_force_mean"] == pytest.approx(100.0, abs=5.0)  # %BW
+    assert "residual_force_pct_bw" in result.series
+    unaided = [metric.name for metric in standing_result().metrics]
+    assert "residual_force_mean" not in unaided
+
+
+def test_same_seed_same_result_and_another_seed_differs():
+    motion = walk()[:36]
+    first = track(motion, controller="sampling", seed=3, sampler=QUICK)
+    again = track(motion, controller="sampling", seed=3, sampler=QUICK)
+    other = track(motion, controller="sampling", seed=4, sampler=QUICK)
+    assert np.array_equal(first.motion.rotations_wxyz, again.motion.rotations_wxyz)
+    assert first["mpjpe_global"] == again["mpjpe_global"]
+    assert not np.array_equal(first.motion.rotations_wxyz, other.motion.rotations_wxyz)
+
+
+def test_sampler_holds_a_standing_pose():
+    result = track(rest_pose(walk(), frames=120), controller="sampling", sampler=QUICK)
+    assert result.fall is None
+    assert result["mpjpe_global"] < 20.0
+
+
+def test_a_body_lying_face_down_fails_by_touching_the_ground():
+    pose = rest_pose(walk(), frames=60)
+    forward = build_humanoid(pose.skeleton).segmentation.forward
+    lying = rotations.exp(np.cross([0.0, 0.0, 1.0], forward) * (np.pi / 2))  # face down
+    turned = np.array(pose.rotations_wxyz)
+    turned[:, 0] = rotations.multiply(lying, turned[:, 0])
+    motion = pose.with_arrays(rotations_wxyz=turned, root_translation=np.tile([0.0, 0.0, 0.02], (60, 1)))
+    result = track(motion)
+    # Lifted out of the ground it rests on its toes first, then drops onto its trunk within a
+    # fraction of a second, long before any distance criterion could trip.
+    assert result.fall is not None and result.fall.reason == "ground_touch"
+    assert result.fall.time < 0.3
+    assert "Foot" not in result.fall.detail and "Toe" not in result.fall.detail
+
+
+def test_bad_parameters_are_refused():
+    with pytest.raises(ParameterError, match="controller"):
+        track(standing(), controller="rl")
+    with pytest.raises(ParameterError, match="residual"):
+        track(standing(), controller="sampling", residual=True)
+    with pytest.raises(ParameterError, match="samples"):
+        SamplerSettings(samples=2, beam=4)
+    with pytest.raises(ParameterError, match="tracking metric"):
+        track(standing()[:10], thresholds={"mpjpe": 1.0})

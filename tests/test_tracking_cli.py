@@ -1,0 +1,58 @@
+"""``physedit track``: exit codes, the simulated BVH, JSON and JUnit, the progress bar."""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ElementTree
+
+import numpy as np
+import pytest
+from physics_samples import shifted, standing, walk
+
+from physedit.cli.main import main
+from physedit.motion import read_bvh, write_bvh
+from physedit.physics.tracking import TRACK_SPECS
+from physedit.reports import SCHEMA_VERSION
+
+
+@pytest.fixture
+def standing_clip(tmp_path):
+    path = tmp_path / "standing.bvh"
+    write_bvh(standing()[:120], path)
+    return path
+
+
+def test_standing_clip_passes_and_writes_the_simulated_motion(standing_clip, tmp_path, capsys):
+    simulated, report, junit = tmp_path / "sim.bvh", tmp_path / "m.json", tmp_path / "j.xml"
+    code = main(["track", str(standing_clip), "-o", str(simulated), "--json", str(report), "--junit", str(junit)])
+    captured = capsys.readouterr()
+    assert code == 0
+    assert "tracked to the end" in captured.out and "mpjpe_global" in captured.out
+    assert "100%" in captured.err  # the progress bar reached the end
+    clip, sim = read_bvh(standing_clip), read_bvh(simulated)
+    assert sim.skeleton.joint_names == clip.skeleton.joint_names
+    assert np.allclose(sim.skeleton.offsets, clip.skeleton.offsets, atol=1e-6)
+    assert sim.num_frames == clip.num_frames
+    document = json.loads(report.read_text())
+    assert document["schema_version"] == SCHEMA_VERSION and document["passed"] is True
+    assert document["meta"]["kind"] == "track" and document["meta"]["controller"] == "servo"
+    residual_names = {name for name in TRACK_SPECS if name.startswith("residual_")}
+    assert set(document["metrics"]) == set(TRACK_SPECS) - residual_names
+    for entry in document["metrics"].values():
+        assert set(entry) >= {"value", "unit", "threshold", "passed"}
+    suite = ElementTree.parse(junit).getroot()
+    assert int(suite.get("failures")) == 0
+
+
+def test_hovering_clip_fails_with_exit_one(tmp_path, capsys):
+    path = tmp_path / "hover.bvh"
+    write_bvh(shifted(walk()[:60], [0.0, 0.0, 1.0]), path)
+    assert main(["track", str(path), "--quiet"]) == 1
+    assert "tracked_share" in capsys.readouterr().out
+
+
+def test_bad_input_exits_two(tmp_path, standing_clip, capsys):
+    assert main(["track", str(tmp_path / "missing.bvh")]) == 2
+    assert main(["track", str(standing_clip), "--threshold", "nonsense=1"]) == 2
+    assert main(["track", str(standing_clip), "-o", str(standing_clip)]) == 2
+    assert "physedit: error:" in capsys.readouterr().err
