@@ -8,6 +8,7 @@ rewrites them from the catalogue.
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 from physedit.errors import InputFileError, ParameterError
@@ -15,9 +16,22 @@ from physedit.terrain.generators import GENERATORS
 from physedit.terrain.io import load_terrain, save_terrain
 from physedit.terrain.terrain import Terrain
 
-#: The repository's terrain folder (next to src/).
-TERRAIN_DIR = Path(__file__).resolve().parents[3] / "terrains"
 CATALOGUE = "terrains.json"
+
+
+def _terrain_dir() -> Path:
+    """The repository's ``terrains/`` (a source checkout or editable install), else the installed copy.
+
+    ``pip install .`` copies the folder to ``<prefix>/share/physedit/terrains`` (pyproject's data-files).
+    """
+    source_tree = Path(__file__).resolve().parents[3] / "terrains"
+    if (source_tree / CATALOGUE).is_file():
+        return source_tree
+    return Path(sys.prefix) / "share" / "physedit" / "terrains"
+
+
+#: Where the shipped terrains are read from.
+TERRAIN_DIR = _terrain_dir()
 
 
 def catalogue(directory: Path = TERRAIN_DIR) -> dict:
