@@ -30,7 +30,7 @@ BUNDLED = ROOT / "tests" / "data"
 REPEATS = 5
 
 
-def _timed(function) -> tuple[float, float]:  # noqa: ANN001
+def _timed(function) -> tuple[float, float]:
     """Median wall and CPU seconds of REPEATS calls."""
     walls, cpus = [], []
     for _ in range(REPEATS):
@@ -41,18 +41,24 @@ def _timed(function) -> tuple[float, float]:  # noqa: ANN001
     return float(np.median(walls)), float(np.median(cpus))
 
 
-def _inverse_only(motion, humanoid) -> None:  # noqa: ANN001
+def _inverse_only(motion, humanoid) -> None:
     replayed = replay(motion, humanoid)
     data = mujoco.MjData(humanoid.model)
     for frame in range(replayed.num_frames):
-        data.qpos[:], data.qvel[:], data.qacc[:] = replayed.qpos[frame], replayed.qvel[frame], replayed.qacc[frame]
+        data.qpos[:], data.qvel[:], data.qacc[:] = (
+            replayed.qpos[frame],
+            replayed.qvel[frame],
+            replayed.qacc[frame],
+        )
         mujoco.mj_inverse(humanoid.model, data)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("mocap", nargs="?", type=Path, default=MOCAP, help="folder of BVH clips")
-    parser.add_argument("--terrain", help="check on this shipped terrain instead of the plane z = 0")
+    parser.add_argument(
+        "--terrain", help="check on this shipped terrain instead of the plane z = 0"
+    )
     args = parser.parse_args()
     clips = sorted(args.mocap.glob("*.bvh")) or sorted(BUNDLED.glob("*.bvh"))
     terrain = None
@@ -60,8 +66,12 @@ def main() -> None:
         from physedit.terrain import shipped
 
         terrain = shipped(args.terrain)
-    print(f"physedit check speed, {REPEATS} runs each (median); load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    print(f"{'clip':<34} {'frames':>6} {'s':>6} {'check wall':>11} {'check cpu':>10} {'mj_inverse':>11}")
+    print(
+        f"physedit check speed, {REPEATS} runs each (median); load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores"
+    )
+    print(
+        f"{'clip':<34} {'frames':>6} {'s':>6} {'check wall':>11} {'check cpu':>10} {'mj_inverse':>11}"
+    )
     ratios = []
     for path in clips:
         with warnings.catch_warnings():
@@ -69,15 +79,19 @@ def main() -> None:
             motion = read_bvh(path)
         if abs(motion.fps - 120.0) > 0.5:
             continue
-        wall, cpu = _timed(lambda: check(motion, terrain))
+        wall, cpu = _timed(lambda motion=motion: check(motion, terrain))
         humanoid = build_humanoid(motion.skeleton)
-        inverse_wall, _ = _timed(lambda: _inverse_only(motion, humanoid))
+        inverse_wall, _ = _timed(
+            lambda motion=motion, humanoid=humanoid: _inverse_only(motion, humanoid)
+        )
         ratios.append(motion.duration / wall)
         print(
             f"{path.name[:34]:<34} {motion.num_frames:>6} {motion.duration:>6.2f} "
             f"{motion.duration / wall:>10.1f}x {motion.duration / cpu:>9.1f}x {motion.duration / inverse_wall:>10.1f}x"
         )
-    print(f"median over clips: {np.median(ratios):.1f}x real time (wall), goal 50x; load average now {os.getloadavg()[0]:.2f}")
+    print(
+        f"median over clips: {np.median(ratios):.1f}x real time (wall), goal 50x; load average now {os.getloadavg()[0]:.2f}"
+    )
 
 
 if __name__ == "__main__":

@@ -45,18 +45,27 @@ COLUMNS = (
 )
 
 
-def _row(label: str, report) -> str:  # noqa: ANN001
+def _row(label: str, report) -> str:
     cells = [f"{report[name] * scale:{fmt}}" for name, _, scale, fmt in COLUMNS]
     failed = ", ".join(m.name for m in report.failed) or "-"
-    return f"| {label} | {'pass' if report.passed else 'FAIL'} | " + " | ".join(cells) + f" | {failed} |"
+    return (
+        f"| {label} | {'pass' if report.passed else 'FAIL'} | "
+        + " | ".join(cells)
+        + f" | {failed} |"
+    )
 
 
 def _header(first: str) -> str:
     headings = [heading for _, heading, _, _ in COLUMNS]
-    return f"| {first} | verdict | " + " | ".join(headings) + " | failed |\n|" + "---|" * (len(COLUMNS) + 3)
+    return (
+        f"| {first} | verdict | "
+        + " | ".join(headings)
+        + " | failed |\n|"
+        + "---|" * (len(COLUMNS) + 3)
+    )
 
 
-def _load(path: Path):  # noqa: ANN202
+def _load(path: Path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PhyseditWarning)
         return read_bvh(path)

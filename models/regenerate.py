@@ -23,10 +23,14 @@ CLIP = HERE.parent / "tests" / "data" / "02_01-walk.bvh"
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=HERE, help="folder to write to (default: this one)")
+    parser.add_argument(
+        "--out", type=Path, default=HERE, help="folder to write to (default: this one)"
+    )
     args = parser.parse_args()
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", PhyseditWarning)  # the dropped T-pose frame; only the skeleton is used
+        warnings.simplefilter(
+            "ignore", PhyseditWarning
+        )  # the dropped T-pose frame; only the skeleton is used
         skeleton = read_bvh(CLIP).skeleton
     humanoid = build_humanoid(skeleton)
     write_text_atomic(args.out / "cmu_humanoid.xml", humanoid.xml)

@@ -27,7 +27,7 @@ def walk() -> Motion:
 
 
 @functools.cache
-def walk_humanoid():  # noqa: ANN201
+def walk_humanoid():
     return build_humanoid(walk().skeleton)
 
 
@@ -35,7 +35,9 @@ def lowest_sole_height(motion: Motion) -> np.ndarray:
     """Shape (T,): height of the humanoid's lowest sole corner per frame [m]."""
     humanoid = build_humanoid(motion.skeleton)
     poses = world_poses(motion)
-    heights = [body_points(poses, *foot.support_points())[..., 2].min(axis=1) for foot in humanoid.feet]
+    heights = [
+        body_points(poses, *foot.support_points())[..., 2].min(axis=1) for foot in humanoid.feet
+    ]
     return np.minimum(*heights)
 
 
@@ -74,8 +76,11 @@ def rest_pose(motion: Motion, lean_deg: float = 0.0, frames: int = 2) -> Motion:
     segmentation = humanoid.segmentation
     rest = segmentation.rest_positions
     # Forward is the rest pose's facing direction; leaning forward turns "up" towards it.
-    lean = _turn(np.array([0.0, 0.0, 1.0]), np.cos(np.radians(lean_deg)) * np.array([0.0, 0.0, 1.0])
-                 + np.sin(np.radians(lean_deg)) * segmentation.forward)
+    lean = _turn(
+        np.array([0.0, 0.0, 1.0]),
+        np.cos(np.radians(lean_deg)) * np.array([0.0, 0.0, 1.0])
+        + np.sin(np.radians(lean_deg)) * segmentation.forward,
+    )
     q = np.tile(rotations.IDENTITY_WXYZ, (frames, skeleton.num_joints, 1))
     q[:, 0] = lean
     for leg in segmentation.legs:
@@ -84,7 +89,9 @@ def rest_pose(motion: Motion, lean_deg: float = 0.0, frames: int = 2) -> Motion:
         q[:, leg.upper] = straight
         # The joints between hip and ankle are straight, so the ankle's world turn is lean * straight;
         # undo the lean there and the sole, whose normal is the rest leg's axis, lies flat.
-        q[:, leg.end] = rotations.multiply(rotations.conjugate(rotations.multiply(lean, straight)), straight)
+        q[:, leg.end] = rotations.multiply(
+            rotations.conjugate(rotations.multiply(lean, straight)), straight
+        )
     pose = Motion(skeleton, motion.fps, np.tile([0.0, 0.0, 1.0], (frames, 1)), q)
     return shifted(pose, [0.0, 0.0, -lowest_sole_height(pose)[0]])
 
@@ -100,7 +107,7 @@ def generic_skeleton(with_slide: bool = False) -> Skeleton:
     six = ("Xposition", "Yposition", "Zposition") + rot
     joints = [("j0", -1, (0, 0, 0), six)]
 
-    def add(parent: int, offset: tuple, channels=rot) -> int:  # noqa: ANN001
+    def add(parent: int, offset: tuple, channels=rot) -> int:
         joints.append((f"j{len(joints)}", parent, offset, channels))
         return len(joints) - 1
 
@@ -134,13 +141,18 @@ def random_motion(skeleton: Skeleton, frames: int = 30, seed: int = 0, fps: floa
     """Smooth random rotations (and translations where a joint has position channels)."""
     rng = np.random.default_rng(seed)
     t = np.linspace(0.0, 1.0, frames)[:, None, None]
-    rotvec = rng.normal(0.0, 0.4, (1, skeleton.num_joints, 3)) * np.sin(2 * np.pi * t + rng.uniform(0, 6, (1, skeleton.num_joints, 3)))
+    rotvec = rng.normal(0.0, 0.4, (1, skeleton.num_joints, 3)) * np.sin(
+        2 * np.pi * t + rng.uniform(0, 6, (1, skeleton.num_joints, 3))
+    )
     translations = np.broadcast_to(skeleton.offsets, (frames,) + skeleton.offsets.shape).copy()
     translations += rng.normal(0.0, 0.05, (1, skeleton.num_joints, 3)) * np.cos(2 * np.pi * t)
     has_position = np.array([skeleton.has_position_channels(j) for j in range(skeleton.num_joints)])
     translations[:, ~has_position] = skeleton.offsets[~has_position]
     root = np.column_stack([np.linspace(0, 1, frames), np.zeros(frames), np.full(frames, 1.0)])
     return Motion(
-        skeleton, fps, root, rotations.exp(rotvec),
+        skeleton,
+        fps,
+        root,
+        rotations.exp(rotvec),
         joint_translations=translations if has_position[1:].any() else None,
     )

@@ -34,13 +34,17 @@ def test_clip_raised_one_metre_floats_and_fails(walk_report):
     assert not raised.passed
     assert raised["floating_mean"] == pytest.approx(walk_report["floating_mean"] + 1.0, abs=0.01)
     assert raised.metric("floating_mean").passed is False
-    assert raised["residual_force_mean"] > 90.0  # nothing to push on: gravity is left to the residual
+    assert (
+        raised["residual_force_mean"] > 90.0
+    )  # nothing to push on: gravity is left to the residual
 
 
 def test_clip_sunk_five_centimetres_fails_penetration_by_five_centimetres(walk_report):
     sunk = check(shifted(walk(), [0.0, 0.0, -0.05]), humanoid=walk_humanoid())
     assert not sunk.passed
-    assert sunk["penetration_feet_max"] - walk_report["penetration_feet_max"] == pytest.approx(0.05, abs=0.001)
+    assert sunk["penetration_feet_max"] - walk_report["penetration_feet_max"] == pytest.approx(
+        0.05, abs=0.001
+    )
     failed = {m.name for m in sunk.failed}
     assert {"penetration_feet_mean", "penetration_feet_frames"} <= failed
 
@@ -65,7 +69,9 @@ def test_flat_terrain_gives_the_plane_numbers(walk_report):
 
 
 def test_thresholds_can_be_changed_and_switched_off(walk_report):
-    strict = check(walk(), humanoid=walk_humanoid(), thresholds={"skate_max": 0.001, "floating_mean": None})
+    strict = check(
+        walk(), humanoid=walk_humanoid(), thresholds={"skate_max": 0.001, "floating_mean": None}
+    )
     assert strict.metric("skate_max").passed is False
     assert strict.metric("floating_mean").passed is None and not strict.passed
     with pytest.raises(ParameterError, match="no metric named 'skate'"):

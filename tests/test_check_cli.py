@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import json
-import xml.etree.ElementTree as ElementTree
 from pathlib import Path
+from xml.etree import ElementTree
 
 import pytest
 
@@ -29,20 +29,40 @@ def test_passing_clip_writes_json_and_junit(tmp_path, capsys):
     assert document["metrics"]["penetration_feet_max"]["unit"] == "m"
     suite = ElementTree.parse(junit).getroot()
     assert suite.tag == "testsuite" and int(suite.get("failures")) == 0
-    assert [case.get("name") for case in suite.iter("testcase")] == [spec.name for spec in CATALOGUE]
+    assert [case.get("name") for case in suite.iter("testcase")] == [
+        spec.name for spec in CATALOGUE
+    ]
 
 
 def test_failing_threshold_exits_one_and_names_the_metric(tmp_path, capsys):
     junit = tmp_path / "j.xml"
     assert main(["check", CLIP, "--max-skate", "0.001", "--junit", str(junit), "--quiet"]) == 1
     assert "skate_max" in capsys.readouterr().out
-    failed = [case.get("name") for case in ElementTree.parse(junit).getroot().iter("testcase") if case.find("failure") is not None]
+    failed = [
+        case.get("name")
+        for case in ElementTree.parse(junit).getroot().iter("testcase")
+        if case.find("failure") is not None
+    ]
     assert failed == ["skate_max"]
 
 
 def test_threshold_option_reports_without_gating(tmp_path):
     report = tmp_path / "m.json"
-    assert main(["check", CLIP, "--threshold", "skate_max=none", "--threshold", "floating_mean=0.2", "--json", str(report)]) == 0
+    assert (
+        main(
+            [
+                "check",
+                CLIP,
+                "--threshold",
+                "skate_max=none",
+                "--threshold",
+                "floating_mean=0.2",
+                "--json",
+                str(report),
+            ]
+        )
+        == 0
+    )
     metrics = json.loads(report.read_text())["metrics"]
     assert metrics["skate_max"]["threshold"] is None and metrics["skate_max"]["passed"] is None
     assert metrics["floating_mean"]["threshold"] == 0.2
@@ -50,7 +70,12 @@ def test_threshold_option_reports_without_gating(tmp_path):
 
 @pytest.mark.parametrize(
     "arguments",
-    [["missing.bvh"], [CLIP, "--threshold", "nonsense=1"], [CLIP, "--threshold", "skate_max"], [CLIP, "--terrain", "no_such_terrain"]],
+    [
+        ["missing.bvh"],
+        [CLIP, "--threshold", "nonsense=1"],
+        [CLIP, "--threshold", "skate_max"],
+        [CLIP, "--terrain", "no_such_terrain"],
+    ],
 )
 def test_bad_input_exits_two(arguments, tmp_path, capsys):
     arguments = [str(tmp_path / a) if a == "missing.bvh" else a for a in arguments]

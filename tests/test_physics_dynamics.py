@@ -13,21 +13,28 @@ from physedit.physics.dynamics import _contact_generalised_forces, centre_of_mas
 from physedit.physics.probes import body_points
 
 
-def _support(humanoid, poses, active: bool):  # noqa: ANN001, ANN202
+def _support(humanoid, poses, active: bool):
     joints, local = zip(*(foot.support_points() for foot in humanoid.feet))
     joints, local = np.concatenate(joints), np.vstack(local)
     points = body_points(poses, joints, local)
     frames, count = points.shape[:2]
-    return points, joints, np.full((frames, count), active), np.tile([0.0, 0.0, 1.0], (frames, count, 1))
+    return (
+        points,
+        joints,
+        np.full((frames, count), active),
+        np.tile([0.0, 0.0, 1.0], (frames, count, 1)),
+    )
 
 
-def _dynamics(motion: Motion, active: bool):  # noqa: ANN202
+def _dynamics(motion: Motion, active: bool):
     humanoid = walk_humanoid()
     poses = world_poses(motion)
-    return inverse_dynamics(replay(motion, humanoid), poses, *_support(humanoid, poses, active)), humanoid
+    return inverse_dynamics(
+        replay(motion, humanoid), poses, *_support(humanoid, poses, active)
+    ), humanoid
 
 
-def _weight(humanoid) -> float:  # noqa: ANN001
+def _weight(humanoid) -> float:
     return humanoid.body_mass * GRAVITY
 
 
@@ -54,14 +61,16 @@ def test_standing_is_carried_by_the_soles():
     dynamics, humanoid = _dynamics(standing()[:60], active=True)
     residual = np.linalg.norm(dynamics.residual_force, axis=1) / _weight(humanoid)
     assert residual.max() < 0.01
-    assert dynamics.support_forces[..., 2].sum(axis=1) == pytest.approx(np.full(60, _weight(humanoid)), rel=0.01)
+    assert dynamics.support_forces[..., 2].sum(axis=1) == pytest.approx(
+        np.full(60, _weight(humanoid)), rel=0.01
+    )
 
 
 def test_contact_torques_equal_mujocos_jacobian_transpose():
     motion = standing()[:3]
     humanoid = walk_humanoid()
     poses = world_poses(motion)
-    points, joints, active, normals = _support(humanoid, poses, True)
+    points, joints, _, _ = _support(humanoid, poses, True)
     rng = np.random.default_rng(3)
     forces = rng.normal(0.0, 100.0, points.shape)
     ours = _contact_generalised_forces(replay(motion, humanoid), poses, points, joints, forces)
@@ -71,7 +80,15 @@ def test_contact_torques_equal_mujocos_jacobian_transpose():
     mujoco.mj_forward(humanoid.model, data)
     theirs = np.zeros(humanoid.model.nv)
     for k, joint in enumerate(joints):
-        mujoco.mj_applyFT(humanoid.model, data, forces[1, k], np.zeros(3), points[1, k], int(humanoid.body_ids[joint]), theirs)
+        mujoco.mj_applyFT(
+            humanoid.model,
+            data,
+            forces[1, k],
+            np.zeros(3),
+            points[1, k],
+            int(humanoid.body_ids[joint]),
+            theirs,
+        )
     assert ours[1, 6:] == pytest.approx(theirs[6:], abs=1e-6)
 
 
@@ -102,11 +119,21 @@ def test_batched_contact_solver_is_optimal_and_matches_scipy_nnls():
     levers = rng.normal(0.0, 0.2, (frames, count, 3))
     columns = np.concatenate([edges, np.cross(levers, edges)], axis=2)
     columns[rng.random((frames, count)) < 0.3] = 0.0
-    targets = np.concatenate([rng.normal(0.0, 0.2, (frames, 2)), rng.normal(1.0, 0.3, (frames, 1)), rng.normal(0.0, 0.05, (frames, 3))], axis=1)
+    targets = np.concatenate(
+        [
+            rng.normal(0.0, 0.2, (frames, 2)),
+            rng.normal(1.0, 0.3, (frames, 1)),
+            rng.normal(0.0, 0.05, (frames, 3)),
+        ],
+        axis=1,
+    )
     ours = best_magnitudes(columns, targets, rho)
 
     def objective(frame: int, magnitudes: np.ndarray) -> float:
-        return float(np.sum((columns[frame].T @ magnitudes - targets[frame]) ** 2) + rho**2 * np.sum(magnitudes**2))
+        return float(
+            np.sum((columns[frame].T @ magnitudes - targets[frame]) ** 2)
+            + rho**2 * np.sum(magnitudes**2)
+        )
 
     close = 0
     for frame in range(frames):
@@ -116,6 +143,8 @@ def test_batched_contact_solver_is_optimal_and_matches_scipy_nnls():
         close += np.abs(ours[frame] - reference).max() < 1e-6
         # KKT: lambda = max(0, C^T y) with y the residual over rho^2.
         dual = (targets[frame] - columns[frame].T @ ours[frame]) / rho**2
-        assert ours[frame] == pytest.approx(np.maximum(columns[frame] @ dual, 0.0), abs=1e-4)  # y = r / rho^2 amplifies rounding
+        assert ours[frame] == pytest.approx(
+            np.maximum(columns[frame] @ dual, 0.0), abs=1e-4
+        )  # y = r / rho^2 amplifies rounding
     assert close >= 0.95 * frames
     assert np.all(ours >= 0) and np.all(ours[np.all(columns == 0, axis=2)] == 0)

@@ -37,7 +37,11 @@ def test_segment_masses_add_up_to_the_body_mass(sex):
 def test_capsule_radius_holds_the_mass_at_body_density():
     for mass, length in [(9.9, 0.43), (3.0, 0.41), (0.5, 0.05)]:
         r = capsule_radius(mass, length)
-        volume = np.pi * r**2 * length - 2 / 3 * np.pi * r**3 if 2 * r <= length else 4 / 3 * np.pi * r**3
+        volume = (
+            np.pi * r**2 * length - 2 / 3 * np.pi * r**3
+            if 2 * r <= length
+            else 4 / 3 * np.pi * r**3
+        )
         assert volume * 1000.0 == pytest.approx(mass, rel=1e-6)
 
 
@@ -47,11 +51,16 @@ def test_cmu_segments_found_from_the_tree():
     label = dict(zip(skeleton.joint_names, zip(seg.segments, seg.sides)))
     assert label["LeftUpLeg"] == ("thigh", "left") and label["RightLeg"] == ("shank", "right")
     assert label["LeftFoot"] == ("foot", "left") and label["LeftToeBase"] == ("foot", "left")
-    assert label["LeftArm"] == ("upper_arm", "left") and label["RightForeArm"] == ("forearm", "right")
+    assert label["LeftArm"] == ("upper_arm", "left") and label["RightForeArm"] == (
+        "forearm",
+        "right",
+    )
     assert label["LeftHand"][0] == label["LThumb"][0] == "hand"
     assert label["Hips"][0] == label["LHipJoint"][0] == "lower_trunk"
     assert label["LeftShoulder"][0] == "upper_trunk" and label["Head"][0] == "head"
-    assert seg.forward == pytest.approx([0.0, -1.0, 0.0], abs=0.01)  # CMU rest pose faces -y once Z is up
+    assert seg.forward == pytest.approx(
+        [0.0, -1.0, 0.0], abs=0.01
+    )  # CMU rest pose faces -y once Z is up
 
 
 def test_generic_names_are_segmented_by_shape():
@@ -65,7 +74,9 @@ def test_generic_names_are_segmented_by_shape():
 
 
 def test_a_tree_without_two_legs_is_refused():
-    skeleton = Skeleton(("a", "b"), np.array([-1, 0]), np.array([[0, 0, 0], [0, 0, -1.0]]), (("Zrotation",),) * 2)
+    skeleton = Skeleton(
+        ("a", "b"), np.array([-1, 0]), np.array([[0, 0, 0], [0, 0, -1.0]]), (("Zrotation",),) * 2
+    )
     with pytest.raises(ParameterError, match="legs"):
         build_humanoid(skeleton)
 
@@ -102,7 +113,7 @@ def test_soles_pass_through_the_contact_points():
     """The sole holds the ball and toe points; the heel point (the ankle joint) lies straight above it."""
     humanoid = walk_humanoid()
     skeleton = humanoid.skeleton
-    rest, sites = rest_positions(skeleton)
+    rest, _ = rest_positions(skeleton)
     points = find_foot_points(skeleton)
     for foot in humanoid.feet:
         normal = foot.sole_normal

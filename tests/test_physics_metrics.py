@@ -33,7 +33,12 @@ def test_zmp_of_a_point_mass_is_the_textbook_one():
     force = mass * (acceleration + GRAVITY * UP)  # what the ground must push
     points = np.array([[[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]]])
     zmp = balance.zero_moment_points(
-        force[None], np.zeros((1, 3)), com[None], points, np.ones((1, 4), bool), np.tile(UP, (1, 4, 1))
+        force[None],
+        np.zeros((1, 3)),
+        com[None],
+        points,
+        np.ones((1, 4), bool),
+        np.tile(UP, (1, 4, 1)),
     )[0]
     expected = com[:2] - com[2] * acceleration[:2] / (acceleration[2] + GRAVITY)
     assert zmp == pytest.approx([*expected, 0.0], abs=1e-12)
@@ -60,13 +65,17 @@ def test_dragged_point_slides_by_the_drag_and_a_lifted_step_does_not():
     drag[:, 0, 0] = np.linspace(0.0, 0.10, frames)
     heights = np.zeros((frames, 1))
     normals = np.tile(UP, (frames, 1, 1))
-    assert contact_metrics.phase_slip(drag, heights, normals, fps).distance_m == pytest.approx(0.10, abs=1e-3)
+    assert contact_metrics.phase_slip(drag, heights, normals, fps).distance_m == pytest.approx(
+        0.10, abs=1e-3
+    )
 
     lifted = heights.copy()
     lifted[40:80] = 0.04  # up, moved while in the air, put down again
     step = np.zeros((frames, 1, 3))
     step[60:, 0, 0] = 0.10
-    assert contact_metrics.phase_slip(step, lifted, normals, fps).distance_m == pytest.approx(0.0, abs=1e-9)
+    assert contact_metrics.phase_slip(step, lifted, normals, fps).distance_m == pytest.approx(
+        0.0, abs=1e-9
+    )
 
 
 def test_a_turning_foot_slides_by_nothing_at_its_pivot():
@@ -74,11 +83,21 @@ def test_a_turning_foot_slides_by_nothing_at_its_pivot():
     angle = np.linspace(0.0, 0.8, frames)
     corners = np.array([[0.0, 0.0], [0.2, 0.0], [0.2, 0.08], [0.0, 0.08]])
     turned = np.stack(
-        [np.column_stack([np.cos(angle) * x - np.sin(angle) * y, np.sin(angle) * x + np.cos(angle) * y, np.zeros(frames)])
-         for x, y in corners],
+        [
+            np.column_stack(
+                [
+                    np.cos(angle) * x - np.sin(angle) * y,
+                    np.sin(angle) * x + np.cos(angle) * y,
+                    np.zeros(frames),
+                ]
+            )
+            for x, y in corners
+        ],
         axis=1,
     )
-    slip = contact_metrics.phase_slip(turned, np.zeros((frames, 4)), np.tile(UP, (frames, 4, 1)), fps)
+    slip = contact_metrics.phase_slip(
+        turned, np.zeros((frames, 4)), np.tile(UP, (frames, 4, 1)), fps
+    )
     assert slip.distance_m == pytest.approx(0.0, abs=1e-9)
 
 
@@ -97,7 +116,8 @@ def test_physdiff_numbers():
 
 
 @pytest.mark.parametrize(
-    ("speed", "height", "expected"), [(1.0, 0.0, 1.0), (0.7, 0.0, 0.95), (0.3, 0.0, 0.0), (1.0, 0.1, 0.0)]
+    ("speed", "height", "expected"),
+    [(1.0, 0.0, 1.0), (0.7, 0.0, 0.95), (0.3, 0.0, 0.0), (1.0, 0.1, 0.0)],
 )
 def test_gmd_skating_ratio(speed, height, expected):
     fps, frames = 120.0, 241

@@ -24,7 +24,9 @@ def test_mujoco_body_positions_equal_physedit_fk(clip):
     for frame in (0, motion.num_frames // 2, motion.num_frames - 1):
         data.qpos[:] = qpos[frame]
         mujoco.mj_kinematics(humanoid.model, data)
-        angle = rotations.angle_between(data.xquat[humanoid.body_ids], ours.orientations_wxyz[frame])
+        angle = rotations.angle_between(
+            data.xquat[humanoid.body_ids], ours.orientations_wxyz[frame]
+        )
         assert angle.max() < 1e-6
 
 

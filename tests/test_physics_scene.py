@@ -15,17 +15,27 @@ from physedit.terrain import flat
 def test_standing_soles_touch_the_ground_in_mujoco(terrain):
     humanoid = walk_humanoid()
     scene = build_scene(humanoid, terrain, hfield_resolution=0.25)
-    assert [scene.model.body(int(i)).name for i in humanoid.body_ids] == list(humanoid.skeleton.joint_names)
-    assert scene.model.ncam == 1 and scene.model.camera(0).name == "side" and scene.model.nlight == 1
+    assert [scene.model.body(int(i)).name for i in humanoid.body_ids] == list(
+        humanoid.skeleton.joint_names
+    )
+    assert (
+        scene.model.ncam == 1 and scene.model.camera(0).name == "side" and scene.model.nlight == 1
+    )
     data = mujoco.MjData(scene.model)
     # The left leg is a millimetre longer: lower the pose so both soles reach the ground.
     data.qpos[:] = motion_to_qpos(shifted(rest_pose(walk()), [0.0, 0.0, -0.0015]), humanoid)[0]
     mujoco.mj_forward(scene.model, data)
-    soles = {mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_GEOM, f"{box_name}_sole")
-             for box_name in ("LeftFoot", "LeftToeBase", "RightFoot", "RightToeBase")}
+    soles = {
+        mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_GEOM, f"{box_name}_sole")
+        for box_name in ("LeftFoot", "LeftToeBase", "RightFoot", "RightToeBase")
+    }
     touching = {int(g) for contact in data.contact[: data.ncon] for g in contact.geom if g in soles}
     assert touching == soles  # every sole box rests on the ground ...
     distances = np.array([contact.dist for contact in data.contact[: data.ncon]])
     assert np.abs(distances).max() < 0.003  # ... at the height physedit put it
-    others = {int(g) for contact in data.contact[: data.ncon] for g in contact.geom} - soles - {scene.ground_geom}
+    others = (
+        {int(g) for contact in data.contact[: data.ncon] for g in contact.geom}
+        - soles
+        - {scene.ground_geom}
+    )
     assert not others

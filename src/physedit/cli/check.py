@@ -31,19 +31,38 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
         "penetration, floating, skating, balance and the forces it needs (docs/metrics.md).",
     )
     parser.add_argument("clip", help="BVH file")
-    parser.add_argument("--terrain", help="a shipped terrain's name (e.g. stairs_up) or a mesh file (default: flat z = 0)")
+    parser.add_argument(
+        "--terrain",
+        help="a shipped terrain's name (e.g. stairs_up) or a mesh file (default: flat z = 0)",
+    )
     parser.add_argument("--json", metavar="M.json", help="write the metrics as JSON")
-    parser.add_argument("--junit", metavar="J.xml", help="write JUnit XML, one test case per metric")
-    parser.add_argument("--body-mass", type=float, default=DEFAULT_BODY_MASS, help="humanoid mass in kg (default 70)")
-    parser.add_argument("--unit", choices=sorted(UNITS), help="the clip's length unit (default: detect)")
-    parser.add_argument("--up-axis", choices=("y", "z"), default="y", help="the clip's up axis (default y)")
+    parser.add_argument(
+        "--junit", metavar="J.xml", help="write JUnit XML, one test case per metric"
+    )
+    parser.add_argument(
+        "--body-mass",
+        type=float,
+        default=DEFAULT_BODY_MASS,
+        help="humanoid mass in kg (default 70)",
+    )
+    parser.add_argument(
+        "--unit", choices=sorted(UNITS), help="the clip's length unit (default: detect)"
+    )
+    parser.add_argument(
+        "--up-axis", choices=("y", "z"), default="y", help="the clip's up axis (default y)"
+    )
     for option, (metric, about) in SHORTCUTS.items():
         parser.add_argument(
-            f"--{option.replace('_', '-')}", type=float, metavar="X",
+            f"--{option.replace('_', '-')}",
+            type=float,
+            metavar="X",
             help=f"threshold of {metric}: {about} (default {SPECS[metric].threshold:g})",
         )
     parser.add_argument(
-        "--threshold", action="append", default=[], metavar="NAME=VALUE",
+        "--threshold",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
         help="set any metric's threshold (VALUE 'none' reports it without gating); repeatable",
     )
     parser.add_argument("--quiet", action="store_true", help="print only the verdict line")
@@ -60,7 +79,9 @@ def thresholds_from(args: argparse.Namespace) -> dict[str, float | None]:
         try:
             out[name.strip()] = None if value.strip().lower() == "none" else float(value)
         except ValueError:
-            raise ParameterError(f"--threshold {item!r}: {value!r} is not a number or 'none'") from None
+            raise ParameterError(
+                f"--threshold {item!r}: {value!r} is not a number or 'none'"
+            ) from None
     for option, (metric, _) in SHORTCUTS.items():
         value = getattr(args, option)
         if value is not None:

@@ -48,9 +48,16 @@ class SegmentParameters:
     gyration_fractions: tuple[float, float, float]
 
 
-def _row(name, proximal, distal, mass_pct, com_pct, sag_pct, trans_pct, long_pct) -> SegmentParameters:  # noqa: ANN001
+def _row(
+    name, proximal, distal, mass_pct, com_pct, sag_pct, trans_pct, long_pct
+) -> SegmentParameters:
     return SegmentParameters(
-        name, proximal, distal, mass_pct / 100, com_pct / 100, (sag_pct / 100, trans_pct / 100, long_pct / 100)
+        name,
+        proximal,
+        distal,
+        mass_pct / 100,
+        com_pct / 100,
+        (sag_pct / 100, trans_pct / 100, long_pct / 100),
     )
 
 
@@ -109,11 +116,15 @@ def segment_masses(body_mass: float = DEFAULT_BODY_MASS, sex: str = "male") -> d
     if not np.isfinite(body_mass) or body_mass <= 0:
         raise ParameterError(f"body_mass must be a positive number of kg, got {body_mass}")
     table = segment_table(sex)
-    total = sum(row.mass_fraction * (2 if name in PAIRED_SEGMENTS else 1) for name, row in table.items())
+    total = sum(
+        row.mass_fraction * (2 if name in PAIRED_SEGMENTS else 1) for name, row in table.items()
+    )
     return {name: body_mass * row.mass_fraction / total for name, row in table.items()}
 
 
-def inertia_about_com(mass: float, length: float, gyration_fractions: tuple[float, float, float]) -> np.ndarray:
+def inertia_about_com(
+    mass: float, length: float, gyration_fractions: tuple[float, float, float]
+) -> np.ndarray:
     """Principal moments of inertia (sagittal, transverse, longitudinal) in [kg m^2], shape (3,).
 
     I_k = mass * (r_k * length)^2 for each radius-of-gyration fraction r_k.

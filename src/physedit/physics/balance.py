@@ -79,8 +79,12 @@ def support_margins(points: np.ndarray, active: np.ndarray, queries: np.ndarray)
 
 
 def zero_moment_points(
-    force: np.ndarray, moment_about_com: np.ndarray, com: np.ndarray,
-    points: np.ndarray, active: np.ndarray, normals: np.ndarray,
+    force: np.ndarray,
+    moment_about_com: np.ndarray,
+    com: np.ndarray,
+    points: np.ndarray,
+    active: np.ndarray,
+    normals: np.ndarray,
 ) -> np.ndarray:
     """Shape (T, 3): the ZMP on each frame's support plane [m]; NaN without support or upward force.
 

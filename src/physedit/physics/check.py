@@ -66,13 +66,15 @@ class CheckReport:
         for metric in self.metrics:
             if metric.name == name:
                 return metric
-        raise ParameterError(f"no metric named {name!r}; metrics are {', '.join(m.name for m in self.metrics)}")
+        raise ParameterError(
+            f"no metric named {name!r}; metrics are {', '.join(m.name for m in self.metrics)}"
+        )
 
     def __getitem__(self, name: str) -> float:
         return self.metric(name).value
 
 
-def sole_points(humanoid: Humanoid, poses: WorldPoses, names) -> np.ndarray:  # noqa: ANN001
+def sole_points(humanoid: Humanoid, poses: WorldPoses, names) -> np.ndarray:
     """Shape (T, N, 3): the humanoid's sole points named like contact points ("left_heel") [m]."""
     feet = {foot.side: foot for foot in humanoid.feet}
     joints, local = zip(*(feet[name.split("_")[0]].points[name.split("_", 1)[1]] for name in names))
@@ -101,7 +103,7 @@ class _Soles:
     heights: np.ndarray
     normals: np.ndarray
 
-    def columns(self, names) -> list[int]:  # noqa: ANN001
+    def columns(self, names) -> list[int]:
         return [self.names.index(name) for name in names]
 
     def outline(self, side: str) -> list[int]:
@@ -128,7 +130,9 @@ def _phase_columns(soles: _Soles, side: str, kind: str) -> list[int]:
     return soles.outline(side) + soles.columns([f"{side}_heel", f"{side}_ball"])
 
 
-def _contact_values(humanoid: Humanoid, poses: WorldPoses, ground: object, contacts, soles: _Soles, fps: float) -> dict:  # noqa: ANN001
+def _contact_values(
+    humanoid: Humanoid, poses: WorldPoses, ground: object, contacts, soles: _Soles, fps: float
+) -> dict:
     """Penetration, floating, skating and the literature variants, plus their per-frame series."""
     probes = geom_probes(humanoid)
     depths = probes.radius - surface_distance(ground, probes.world(poses))  # (T, P)
@@ -149,9 +153,15 @@ def _contact_values(humanoid: Humanoid, poses: WorldPoses, ground: object, conta
     slip_speed = np.zeros(poses.positions.shape[0])
     slides, speeds = [], []
     for phase in contacts.phases:
-        frames, columns = slice(phase.first, phase.last + 1), _phase_columns(soles, phase.foot, phase.kind)
+        frames, columns = (
+            slice(phase.first, phase.last + 1),
+            _phase_columns(soles, phase.foot, phase.kind),
+        )
         slip = contact_metrics.phase_slip(
-            soles.positions[frames, columns], soles.heights[frames, columns], soles.normals[frames, columns], fps
+            soles.positions[frames, columns],
+            soles.heights[frames, columns],
+            soles.normals[frames, columns],
+            fps,
         )
         slides.append(slip.distance_m)
         speeds.append(slip.speeds_mps)
@@ -161,7 +171,9 @@ def _contact_values(humanoid: Humanoid, poses: WorldPoses, ground: object, conta
     speeds = np.concatenate(speeds) if speeds else np.zeros(0)
 
     named = soles.columns([f"{side}_{role}" for side in _FEET for role in ("heel", "ball", "toe")])
-    physdiff = contact_metrics.physdiff_metrics(lowest_height, soles.heights[:, named], soles.positions[:, named])
+    physdiff = contact_metrics.physdiff_metrics(
+        lowest_height, soles.heights[:, named], soles.positions[:, named]
+    )
     balls = soles.columns(["left_ball", "right_ball"])
     values = {
         "penetration_feet_max": float(feet_depth.max(initial=0.0)),
@@ -176,7 +188,9 @@ def _contact_values(humanoid: Humanoid, poses: WorldPoses, ground: object, conta
         "skate_max": float(slides.max(initial=0.0)),
         "skate_mean": _mean(slides),
         "skate_speed_mean": _mean(speeds),
-        "gmd_skating_ratio": contact_metrics.gmd_skating_ratio(soles.positions[:, balls], soles.heights[:, balls], fps),
+        "gmd_skating_ratio": contact_metrics.gmd_skating_ratio(
+            soles.positions[:, balls], soles.heights[:, balls], fps
+        ),
         "physdiff_penetrate": 1000 * physdiff.penetrate,
         "physdiff_float": 1000 * physdiff.float,
         "physdiff_skate": 1000 * physdiff.skate,
@@ -191,7 +205,7 @@ def _contact_values(humanoid: Humanoid, poses: WorldPoses, ground: object, conta
     return values, series
 
 
-def _support(humanoid: Humanoid, soles: _Soles, contacts, spread: int, distance: float):  # noqa: ANN001, ANN202
+def _support(humanoid: Humanoid, soles: _Soles, contacts, spread: int, distance: float):
     """Sole outline points (T, K, 3), their joints (K,), which push (T, K) and the normals under them (T, K, 3).
 
     A point pushes while its foot is in a step (widened by ``spread`` frames on both sides, the reach of
@@ -209,17 +223,23 @@ def _support(humanoid: Humanoid, soles: _Soles, contacts, spread: int, distance:
     return soles.positions[:, columns], np.array(joints), active, soles.normals[:, columns]
 
 
-def _dynamic_values(humanoid, motion, poses, support, lowpass_hz, friction, edge) -> tuple[dict, dict, dict]:  # noqa: ANN001
+def _dynamic_values(
+    humanoid, motion, poses, support, lowpass_hz, friction, edge
+) -> tuple[dict, dict, dict]:
     """Balance and dynamic-consistency metrics over the frames at least ``edge`` from the clip's ends."""
     points, joints, active, normals = support
     replayed = replay(motion, humanoid, lowpass_hz=lowpass_hz)
     dynamics = inverse_dynamics(replayed, poses, points, joints, active, normals, friction)
     weight = humanoid.body_mass * GRAVITY
     residual_force = 100.0 * np.linalg.norm(dynamics.residual_force, axis=1) / weight
-    residual_moment = 100.0 * np.linalg.norm(dynamics.residual_moment, axis=1) / (weight * humanoid.height)
+    residual_moment = (
+        100.0 * np.linalg.norm(dynamics.residual_moment, axis=1) / (weight * humanoid.height)
+    )
     actuated = np.flatnonzero(humanoid.torque_limits > 0)
     torque_ratio = np.abs(dynamics.joint_torques[:, actuated]) / humanoid.torque_limits[actuated]
-    zmp = balance.zero_moment_points(dynamics.needed_force, dynamics.needed_moment, dynamics.com, points, active, normals)
+    zmp = balance.zero_moment_points(
+        dynamics.needed_force, dynamics.needed_moment, dynamics.com, points, active, normals
+    )
     com_margin, zmp_margin = balance.support_margins(points, active, np.stack([dynamics.com, zmp]))
 
     inner = slice(edge, max(edge + 1, motion.num_frames - edge))
@@ -229,8 +249,12 @@ def _dynamic_values(humanoid, motion, poses, support, lowpass_hz, friction, edge
     worst = np.unravel_index(np.argmax(ratio), ratio.shape) if ratio.size else None
     values = {
         "com_inside_share": float(np.mean(com_known >= 0)) if com_known.size else np.nan,
-        "zmp_inside_share": float(np.mean(zmp_known >= -ZMP_ALLOWANCE_M)) if zmp_known.size else np.nan,
-        "zmp_outside_p95": _percentile(np.maximum(-zmp_known, 0.0), 95) if zmp_known.size else np.nan,
+        "zmp_inside_share": float(np.mean(zmp_known >= -ZMP_ALLOWANCE_M))
+        if zmp_known.size
+        else np.nan,
+        "zmp_outside_p95": _percentile(np.maximum(-zmp_known, 0.0), 95)
+        if zmp_known.size
+        else np.nan,
         "residual_force_mean": float(residual_force[inner].mean()),
         "residual_force_p95": float(np.percentile(residual_force[inner], 95)),
         "residual_force_peak": float(residual_force[inner].max()),
@@ -244,7 +268,9 @@ def _dynamic_values(humanoid, motion, poses, support, lowpass_hz, friction, edge
         "zmp_margin_m": zmp_margin,
         "residual_force_pct_bw": residual_force,
         "residual_moment_pct_bw_h": residual_moment,
-        "torque_ratio": torque_ratio.max(axis=1) if torque_ratio.size else np.zeros(motion.num_frames),
+        "torque_ratio": torque_ratio.max(axis=1)
+        if torque_ratio.size
+        else np.zeros(motion.num_frames),
     }
     meta = {
         "torque_peak_dof": None if worst is None else humanoid.dof_names[actuated[worst[1]]],
@@ -284,18 +310,22 @@ def check(
     started = time.perf_counter()
     limits = resolve_thresholds(thresholds)
     if support_distance < 0 or friction < 0:
-        raise ParameterError(f"support_distance and friction must be >= 0, got {support_distance} and {friction}")
+        raise ParameterError(
+            f"support_distance and friction must be >= 0, got {support_distance} and {friction}"
+        )
     ground = resolve_ground(terrain)
     humanoid = humanoid or build_humanoid(motion.skeleton, body_mass)
     if motion.num_frames < 3:
-        raise ParameterError(f"the check needs at least 3 frames, the motion has {motion.num_frames}")
+        raise ParameterError(
+            f"the check needs at least 3 frames, the motion has {motion.num_frames}"
+        )
     poses = world_poses(motion)
     contacts = detect_contacts(motion, ground=ground)
     built = time.perf_counter()
 
     soles = _soles(humanoid, poses, ground)
     values, series = _contact_values(humanoid, poses, ground, contacts, soles, motion.fps)
-    spread = int(round(motion.fps / (2 * lowpass_hz))) if lowpass_hz else 0
+    spread = round(motion.fps / (2 * lowpass_hz)) if lowpass_hz else 0
     support = _support(humanoid, soles, contacts, spread, support_distance)
     measured = time.perf_counter()
     dynamic, dynamic_series, dynamic_meta = _dynamic_values(
@@ -306,7 +336,9 @@ def check(
     finished = time.perf_counter()
 
     metrics = tuple(
-        Metric(name, values[name], spec.unit, limits[name], spec.limit, spec.group, spec.description)
+        Metric(
+            name, values[name], spec.unit, limits[name], spec.limit, spec.group, spec.description
+        )
         for name, spec in SPECS.items()
     )
     meta = {
@@ -323,6 +355,10 @@ def check(
         "steps": len(contacts.steps),
         "dynamics_edge_frames": max(spread, 1),
         **dynamic_meta,
-        "seconds": {"setup": built - started, "contacts": measured - built, "dynamics": finished - measured},
+        "seconds": {
+            "setup": built - started,
+            "contacts": measured - built,
+            "dynamics": finished - measured,
+        },
     }
     return CheckReport(metrics, series, meta)

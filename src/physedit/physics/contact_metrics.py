@@ -81,12 +81,19 @@ def _extent_in_windows(spread: np.ndarray, window: int) -> float:
     directions 5 degrees apart (one lies within 2.5 degrees of the true one: within 0.1 %)."""
     if len(spread) <= window:
         return float(np.ptp(spread, axis=0).max())
-    return float((maximum_filter1d(spread, window, axis=0) - minimum_filter1d(spread, window, axis=0)).max())
+    return float(
+        (maximum_filter1d(spread, window, axis=0) - minimum_filter1d(spread, window, axis=0)).max()
+    )
 
 
 def phase_slip(
-    points: np.ndarray, heights: np.ndarray, normals: np.ndarray, fps: float,
-    window_s: float = SLIP_WINDOW_S, speed_window_s: float = SPEED_WINDOW_S, touch_m: float = TOUCH_TOLERANCE_M,
+    points: np.ndarray,
+    heights: np.ndarray,
+    normals: np.ndarray,
+    fps: float,
+    window_s: float = SLIP_WINDOW_S,
+    speed_window_s: float = SPEED_WINDOW_S,
+    touch_m: float = TOUCH_TOLERANCE_M,
 ) -> PhaseSlip:
     """The slide of a foot over one contact phase.
 
@@ -106,8 +113,8 @@ def phase_slip(
         speed_window_s: Span of the finite difference for slip speeds [s].
         touch_m: Height above the phase's lowest level that still counts as touching [m].
     """
-    window = max(2, int(round(window_s * fps)))
-    span = max(1, int(round(speed_window_s * fps)))
+    window = max(2, round(window_s * fps))
+    span = max(1, round(speed_window_s * fps))
     normal = normals.reshape(-1, 3).mean(axis=0)
     normal /= np.linalg.norm(normal)
     tracks = tangential(points - points[:1], normal)  # (n, K, 3)
@@ -116,13 +123,23 @@ def phase_slip(
     best = PhaseSlip(np.inf, np.zeros(0, dtype=int), np.zeros(0))
     for k in range(points.shape[1]):
         spans = runs(touching[:, k])
-        distance = max((_extent_in_windows(spreads[first : last + 1, k], window) for first, last in spans), default=0.0)
+        distance = max(
+            (_extent_in_windows(spreads[first : last + 1, k], window) for first, last in spans),
+            default=0.0,
+        )
         if distance >= best.distance_m:
             continue
-        frames = [np.arange(first, last + 1 - span) for first, last in spans if last - first >= span]
+        frames = [
+            np.arange(first, last + 1 - span) for first, last in spans if last - first >= span
+        ]
         speeds = [
-            np.linalg.norm(tracks[first + span : last + 1, k] - tracks[first : last + 1 - span, k], axis=1) * fps / span
-            for first, last in spans if last - first >= span
+            np.linalg.norm(
+                tracks[first + span : last + 1, k] - tracks[first : last + 1 - span, k], axis=1
+            )
+            * fps
+            / span
+            for first, last in spans
+            if last - first >= span
         ]
         best = PhaseSlip(
             distance,
@@ -151,7 +168,9 @@ class PhysDiffMetrics:
 
 
 def physdiff_metrics(
-    lowest_height: np.ndarray, foot_heights: np.ndarray, foot_positions: np.ndarray,
+    lowest_height: np.ndarray,
+    foot_heights: np.ndarray,
+    foot_positions: np.ndarray,
     tolerance: float = PHYSDIFF_TOLERANCE_M,
 ) -> PhysDiffMetrics:
     """PhysDiff-style metrics.
@@ -185,7 +204,9 @@ def gmd_skating_ratio(foot_positions: np.ndarray, foot_heights: np.ndarray, fps:
 
     def resample(values: np.ndarray) -> np.ndarray:
         flat = values.reshape(len(times), -1)
-        return np.stack([np.interp(samples, times, column) for column in flat.T], axis=1).reshape((len(samples),) + values.shape[1:])
+        return np.stack([np.interp(samples, times, column) for column in flat.T], axis=1).reshape(
+            (len(samples),) + values.shape[1:]
+        )
 
     xy = resample(foot_positions[..., :2])
     height = resample(foot_heights)

@@ -96,7 +96,9 @@ def generalised_forces(replay: Replay) -> np.ndarray:
 
 def _cone_edges(normals: np.ndarray, friction: float) -> np.ndarray:
     """Shape (..., EDGES, 3): unit edges of the friction pyramids around ``normals`` (..., 3)."""
-    helper = np.where(np.abs(normals[..., :1]) < 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
+    helper = np.where(
+        np.abs(normals[..., :1]) < 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
+    )
     first = np.cross(normals, helper)
     first /= np.linalg.norm(first, axis=-1, keepdims=True)
     second = np.cross(normals, first)
@@ -140,18 +142,27 @@ def inverse_dynamics(
     edges = _cone_edges(support_normals, friction)  # (T, K, E, 3)
     levers = support_points - com[:, None, :]
     # Each cone edge's unit force and moment (scaled to force units), for every frame at once.
-    columns = np.concatenate([edges, np.cross(levers[:, :, None, :], edges) / scale_length], axis=-1) / weight
+    columns = (
+        np.concatenate([edges, np.cross(levers[:, :, None, :], edges) / scale_length], axis=-1)
+        / weight
+    )
     targets = np.concatenate([needed_force, needed_moment / scale_length], axis=1) / weight
     frames, count = support_active.shape
-    columns = np.where(support_active[:, :, None, None], columns, 0.0).reshape(frames, count * _EDGES, 6)
+    columns = np.where(support_active[:, :, None, None], columns, 0.0).reshape(
+        frames, count * _EDGES, 6
+    )
     magnitudes = best_magnitudes(columns, targets, _REGULARISATION / weight)
     forces = np.einsum("tke,tkej->tkj", magnitudes.reshape(frames, count, _EDGES), edges)
 
     contact_force = forces.sum(axis=1)
     contact_moment = np.cross(levers, forces).sum(axis=1)
-    torques = qfrc - _contact_generalised_forces(replay, poses, support_points, support_joints, forces)
+    torques = qfrc - _contact_generalised_forces(
+        replay, poses, support_points, support_joints, forces
+    )
     torques[:, 0:6] = 0.0
-    return Dynamics(com, needed_force, needed_moment, contact_force, contact_moment, forces, torques)
+    return Dynamics(
+        com, needed_force, needed_moment, contact_force, contact_moment, forces, torques
+    )
 
 
 def best_magnitudes(columns: np.ndarray, targets: np.ndarray, regularisation: float) -> np.ndarray:
@@ -179,7 +190,10 @@ def best_magnitudes(columns: np.ndarray, targets: np.ndarray, regularisation: fl
         if pending.size == 0:
             break
         block = columns[pending]
-        dual = np.linalg.solve(damping + (block.transpose(0, 2, 1) * guess[:, None, :]) @ block, targets[pending, :, None])
+        dual = np.linalg.solve(
+            damping + (block.transpose(0, 2, 1) * guess[:, None, :]) @ block,
+            targets[pending, :, None],
+        )
         reach = (block @ dual)[..., 0]
         positive = (reach > 0).astype(float)
         settled = np.all(positive == guess, axis=1)
@@ -192,7 +206,11 @@ def best_magnitudes(columns: np.ndarray, targets: np.ndarray, regularisation: fl
 
 
 def _contact_generalised_forces(
-    replay: Replay, poses: WorldPoses, points: np.ndarray, point_joints: np.ndarray, forces: np.ndarray
+    replay: Replay,
+    poses: WorldPoses,
+    points: np.ndarray,
+    point_joints: np.ndarray,
+    forces: np.ndarray,
 ) -> np.ndarray:
     """Shape (T, nv): J^T f of the support forces, from lever arms about every joint they hang from."""
     humanoid = replay.humanoid
@@ -200,20 +218,28 @@ def _contact_generalised_forces(
     skeleton = humanoid.skeleton
     out = np.zeros((replay.num_frames, model.nv))
     for joint in range(1, skeleton.num_joints):
-        below = [k for k, j in enumerate(point_joints) if _is_ancestor(skeleton.parents, joint, int(j))]
+        below = [
+            k for k, j in enumerate(point_joints) if _is_ancestor(skeleton.parents, joint, int(j))
+        ]
         if not below:
             continue
         body = humanoid.body_ids[joint]
         total = forces[:, below].sum(axis=1)
-        moment = np.cross(points[:, below] - poses.positions[:, None, joint], forces[:, below]).sum(axis=1)
+        moment = np.cross(points[:, below] - poses.positions[:, None, joint], forces[:, below]).sum(
+            axis=1
+        )
         local = rotations.rotate(rotations.conjugate(poses.orientations_wxyz[:, joint]), moment)
-        for joint_id in range(model.body_jntadr[body], model.body_jntadr[body] + model.body_jntnum[body]):
+        for joint_id in range(
+            model.body_jntadr[body], model.body_jntadr[body] + model.body_jntnum[body]
+        ):
             dof = model.jnt_dofadr[joint_id]
             if int(model.jnt_type[joint_id]) == int(mujoco.mjtJoint.mjJNT_BALL):
                 out[:, dof : dof + 3] = local
             else:  # a slide joint, its axis in the parent's frame
                 parent = skeleton.parents[joint]
-                axis = rotations.rotate(poses.orientations_wxyz[:, parent], model.jnt_axis[joint_id])
+                axis = rotations.rotate(
+                    poses.orientations_wxyz[:, parent], model.jnt_axis[joint_id]
+                )
                 out[:, dof] = np.einsum("tk,tk->t", axis, total)
     return out
 

@@ -24,7 +24,9 @@ def resolve_ground(terrain: object | None) -> object:
         return PlaneGround(float(terrain))
     if hasattr(terrain, "height_at") and hasattr(terrain, "normal_at"):
         return terrain
-    raise ParameterError(f"terrain must be None, a ground height in [m] or a physedit Terrain, got {terrain!r}")
+    raise ParameterError(
+        f"terrain must be None, a ground height in [m] or a physedit Terrain, got {terrain!r}"
+    )
 
 
 def is_plane(ground: object) -> bool:

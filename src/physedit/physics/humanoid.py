@@ -23,7 +23,13 @@ import numpy as np
 from physedit.errors import ParameterError
 from physedit.motion.skeleton import Skeleton
 from physedit.physics import joint_limits
-from physedit.physics.anthropometry import BODY_DENSITY, DEFAULT_BODY_MASS, GRAVITY, LIMB_TAPER, capsule_radius
+from physedit.physics.anthropometry import (
+    BODY_DENSITY,
+    DEFAULT_BODY_MASS,
+    GRAVITY,
+    LIMB_TAPER,
+    capsule_radius,
+)
 from physedit.physics.feet import Foot, build_foot
 from physedit.physics.mass_properties import body_inertias, piece_masses
 from physedit.physics.segmentation import Segmentation, rest_positions, segment_skeleton
@@ -80,7 +86,11 @@ class Humanoid:
         """Rest-pose extent from the lowest sole point to the highest joint or End Site [m]."""
         joints, sites = rest_positions(self.skeleton)
         top = max(joints[:, 2].max(), sites[:, 2].max(initial=-np.inf))
-        sole = min((joints[box.joint] + box.bottom_corners())[:, 2].min() for foot in self.feet for box in foot.boxes)
+        sole = min(
+            (joints[box.joint] + box.bottom_corners())[:, 2].min()
+            for foot in self.feet
+            for box in foot.boxes
+        )
         return float(top - sole)
 
 
@@ -107,7 +117,9 @@ def _joint_role(joint: int, segmentation: Segmentation) -> str:
     return joint_limits.joint_role(segmentation.segments[joint], is_end, on_arm)
 
 
-def build_humanoid(skeleton: Skeleton, body_mass: float = DEFAULT_BODY_MASS, sex: str = "male") -> Humanoid:
+def build_humanoid(
+    skeleton: Skeleton, body_mass: float = DEFAULT_BODY_MASS, sex: str = "male"
+) -> Humanoid:
     """Generate the humanoid of ``skeleton`` weighing ``body_mass`` [kg] (de Leva's ``sex`` table)."""
     if not np.isfinite(body_mass) or body_mass <= 0:
         raise ParameterError(f"body_mass must be a positive number of kg, got {body_mass}")
@@ -131,13 +143,24 @@ def build_humanoid(skeleton: Skeleton, body_mass: float = DEFAULT_BODY_MASS, sex
         body.mass = inertia.mass
         body.ipos = inertia.com
         tensor = inertia.inertia
-        body.fullinertia = [tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2]]
+        body.fullinertia = [
+            tensor[0, 0],
+            tensor[1, 1],
+            tensor[2, 2],
+            tensor[0, 1],
+            tensor[0, 2],
+            tensor[1, 2],
+        ]
         if joint == 0:
             body.add_freejoint(name=name)
         else:
             if skeleton.has_position_channels(joint):
                 for axis in range(3):
-                    body.add_joint(name=f"{name}_slide_{_AXES[axis]}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=np.eye(3)[axis])
+                    body.add_joint(
+                        name=f"{name}_slide_{_AXES[axis]}",
+                        type=mujoco.mjtJoint.mjJNT_SLIDE,
+                        axis=np.eye(3)[axis],
+                    )
             if any(channel.endswith("rotation") for channel in skeleton.channels[joint]):
                 body.add_joint(
                     name=name,
@@ -152,12 +175,18 @@ def build_humanoid(skeleton: Skeleton, body_mass: float = DEFAULT_BODY_MASS, sex
     return _record(skeleton, segmentation, feet, body_mass, model, spec.to_xml())
 
 
-def _add_geoms(body, name, joint, joint_pieces, joint_masses, box, segmentation) -> None:  # noqa: ANN001
+def _add_geoms(body, name, joint, joint_pieces, joint_masses, box, segmentation) -> None:
     rest = segmentation.rest_positions[joint]
     if box is not None:
         body.add_geom(
-            name=f"{name}_sole", type=mujoco.mjtGeom.mjGEOM_BOX, pos=box.center, quat=_quat_from_axes(box.axes),
-            size=box.half_sizes, rgba=_SOLE, contype=1, conaffinity=0,
+            name=f"{name}_sole",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            pos=box.center,
+            quat=_quat_from_axes(box.axes),
+            size=box.half_sizes,
+            rgba=_SOLE,
+            contype=1,
+            conaffinity=0,
         )
         return
     taper = LIMB_TAPER.get(segmentation.segments[joint])
@@ -166,17 +195,28 @@ def _add_geoms(body, name, joint, joint_pieces, joint_masses, box, segmentation)
         if length < 1e-9:
             continue
         if taper is None or len(joint_pieces) > 1:
-            _add_capsule(body, f"{name}_bone{index}", start - rest, end - rest, capsule_radius(mass, length))
+            _add_capsule(
+                body, f"{name}_bone{index}", start - rest, end - rest, capsule_radius(mass, length)
+            )
             continue
         # A long limb bone narrows towards its distal joint: two capsules, each over half the bone,
         # whose radii keep the ratio and together hold the bone's volume (as cylinders).
         proximal = float(np.sqrt(2 * mass / BODY_DENSITY / (np.pi * length * (1 + taper**2))))
         middle = (start + end) / 2
-        _add_capsule(body, f"{name}_bone{index}", start - rest, middle - rest, proximal, keep_end=True)
-        _add_capsule(body, f"{name}_bone{index}_distal", middle - rest, end - rest, taper * proximal, keep_start=True)
+        _add_capsule(
+            body, f"{name}_bone{index}", start - rest, middle - rest, proximal, keep_end=True
+        )
+        _add_capsule(
+            body,
+            f"{name}_bone{index}_distal",
+            middle - rest,
+            end - rest,
+            taper * proximal,
+            keep_start=True,
+        )
 
 
-def _add_capsule(body, name, start, end, radius, keep_start=False, keep_end=False) -> None:  # noqa: ANN001
+def _add_capsule(body, name, start, end, radius, keep_start=False, keep_end=False) -> None:
     """A capsule whose rounded ends reach ``start`` and ``end`` (a sphere when too short for one);
     ``keep_start`` / ``keep_end`` put that end's cap centre on the point instead, for overlapping halves."""
     length = float(np.linalg.norm(end - start))
@@ -185,10 +225,20 @@ def _add_capsule(body, name, start, end, radius, keep_start=False, keep_end=Fals
     last = end if keep_end else end - radius * direction
     common = {"rgba": _SKIN, "contype": 1, "conaffinity": 0}
     if np.dot(last - first, direction) <= 0:
-        body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_SPHERE, pos=(start + end) / 2, size=[radius, 0, 0], **common)
+        body.add_geom(
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            pos=(start + end) / 2,
+            size=[radius, 0, 0],
+            **common,
+        )
         return
     body.add_geom(
-        name=name, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=np.concatenate([first, last]), size=[radius, 0, 0], **common
+        name=name,
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        fromto=np.concatenate([first, last]),
+        size=[radius, 0, 0],
+        **common,
     )
 
 
@@ -199,7 +249,9 @@ def _quat_from_axes(axes: np.ndarray) -> np.ndarray:
     return quat
 
 
-def _add_actuators(spec: mujoco.MjSpec, skeleton: Skeleton, segmentation: Segmentation, body_mass: float) -> None:
+def _add_actuators(
+    spec: mujoco.MjSpec, skeleton: Skeleton, segmentation: Segmentation, body_mass: float
+) -> None:
     for joint in spec.joints:
         if joint.type == mujoco.mjtJoint.mjJNT_FREE:
             continue
@@ -207,7 +259,9 @@ def _add_actuators(spec: mujoco.MjSpec, skeleton: Skeleton, segmentation: Segmen
         if joint.type == mujoco.mjtJoint.mjJNT_SLIDE:
             gears = [body_mass * GRAVITY]
         else:
-            gears = [joint_limits.torque_limit(_joint_role(skeleton_joint, segmentation), body_mass)] * 3
+            gears = [
+                joint_limits.torque_limit(_joint_role(skeleton_joint, segmentation), body_mass)
+            ] * 3
         for axis, gear in enumerate(gears):
             suffix = "" if joint.type == mujoco.mjtJoint.mjJNT_SLIDE else f"_{_AXES[axis]}"
             vector = np.zeros(6)
@@ -222,7 +276,7 @@ def _add_actuators(spec: mujoco.MjSpec, skeleton: Skeleton, segmentation: Segmen
             )
 
 
-def _record(skeleton, segmentation, feet, body_mass, model, xml) -> Humanoid:  # noqa: ANN001
+def _record(skeleton, segmentation, feet, body_mass, model, xml) -> Humanoid:
     names = skeleton.joint_names
     body_ids = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in names])
     quat_address = np.full(len(names), -1)
@@ -231,7 +285,9 @@ def _record(skeleton, segmentation, feet, body_mass, model, xml) -> Humanoid:  #
         joint_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
         if joint_id >= 0:
             adr = model.jnt_qposadr[joint_id]
-            quat_address[j] = adr + 3 if model.jnt_type[joint_id] == mujoco.mjtJoint.mjJNT_FREE else adr
+            quat_address[j] = (
+                adr + 3 if model.jnt_type[joint_id] == mujoco.mjtJoint.mjJNT_FREE else adr
+            )
         slide_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"{name}_slide_x")
         if slide_id >= 0:
             slide_address[j] = model.jnt_qposadr[slide_id]
@@ -240,4 +296,15 @@ def _record(skeleton, segmentation, feet, body_mass, model, xml) -> Humanoid:  #
         dof = model.jnt_dofadr[model.actuator_trnid[actuator, 0]]
         axis = int(np.flatnonzero(model.actuator_gear[actuator, :3])[0])
         limits[dof + axis] = np.abs(model.actuator_gear[actuator, axis])
-    return Humanoid(skeleton, segmentation, feet, float(body_mass), model, xml, body_ids, quat_address, slide_address, limits)
+    return Humanoid(
+        skeleton,
+        segmentation,
+        feet,
+        float(body_mass),
+        model,
+        xml,
+        body_ids,
+        quat_address,
+        slide_address,
+        limits,
+    )

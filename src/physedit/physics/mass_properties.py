@@ -54,13 +54,19 @@ class BodyInertia:
 def _piece_axes(direction: np.ndarray, segmentation: Segmentation) -> np.ndarray:
     """Rows: sagittal (forward), transverse (lateral) and longitudinal axes of a piece."""
     longitudinal = direction
-    lateral = segmentation.left if abs(np.dot(direction, segmentation.left)) < 0.9 else segmentation.forward
+    lateral = (
+        segmentation.left
+        if abs(np.dot(direction, segmentation.left)) < 0.9
+        else segmentation.forward
+    )
     transverse = lateral - np.dot(lateral, longitudinal) * longitudinal
     transverse /= np.linalg.norm(transverse)
     return np.vstack([np.cross(transverse, longitudinal), transverse, longitudinal])
 
 
-def _instance_masses(segmentation: Segmentation, body_mass: float, sex: str) -> dict[tuple[str, str], float]:
+def _instance_masses(
+    segmentation: Segmentation, body_mass: float, sex: str
+) -> dict[tuple[str, str], float]:
     """Mass [kg] of each (segment, side) the skeleton has, with missing segments folded into neighbours."""
     masses = {key: 0.0 for key in set(zip(segmentation.segments, segmentation.sides))}
     for name, mass in segment_masses(body_mass, sex).items():
@@ -73,7 +79,9 @@ def _instance_masses(segmentation: Segmentation, body_mass: float, sex: str) -> 
     return masses
 
 
-def _real_pieces(segmentation: Segmentation, pieces: list) -> list[list[tuple[np.ndarray, np.ndarray, float]]]:
+def _real_pieces(
+    segmentation: Segmentation, pieces: list
+) -> list[list[tuple[np.ndarray, np.ndarray, float]]]:
     """Per joint, its pieces as (start, end, length); a body with none gets one of length 0 at its joint."""
     out = []
     for joint, joint_pieces in enumerate(pieces):
@@ -84,7 +92,9 @@ def _real_pieces(segmentation: Segmentation, pieces: list) -> list[list[tuple[np
     return out
 
 
-def piece_masses(segmentation: Segmentation, pieces: list, body_mass: float, sex: str = "male") -> list[list[float]]:
+def piece_masses(
+    segmentation: Segmentation, pieces: list, body_mass: float, sex: str = "male"
+) -> list[list[float]]:
     """Mass [kg] of every piece, per joint in the order of ``pieces`` (a body without pieces: one entry).
 
     Args:
@@ -98,14 +108,23 @@ def piece_masses(segmentation: Segmentation, pieces: list, body_mass: float, sex
     totals: dict[tuple[str, str], float] = {}
     for joint, joint_pieces in enumerate(real):
         key = segmentation.instance(joint)
-        totals[key] = totals.get(key, 0.0) + sum(max(p[2], VIRTUAL_PIECE_LENGTH) for p in joint_pieces)
+        totals[key] = totals.get(key, 0.0) + sum(
+            max(p[2], VIRTUAL_PIECE_LENGTH) for p in joint_pieces
+        )
     return [
-        [masses[segmentation.instance(j)] * max(p[2], VIRTUAL_PIECE_LENGTH) / totals[segmentation.instance(j)] for p in ps]
+        [
+            masses[segmentation.instance(j)]
+            * max(p[2], VIRTUAL_PIECE_LENGTH)
+            / totals[segmentation.instance(j)]
+            for p in ps
+        ]
         for j, ps in enumerate(real)
     ]
 
 
-def body_inertias(segmentation: Segmentation, pieces: list, body_mass: float, sex: str = "male") -> list[BodyInertia]:
+def body_inertias(
+    segmentation: Segmentation, pieces: list, body_mass: float, sex: str = "male"
+) -> list[BodyInertia]:
     """Inertial properties per joint (body); arguments as for :func:`piece_masses`."""
     table = segment_table(sex)
     real = _real_pieces(segmentation, pieces)
@@ -113,7 +132,9 @@ def body_inertias(segmentation: Segmentation, pieces: list, body_mass: float, se
     pieces_per_segment: dict[tuple[str, str], int] = {}
     for joint, joint_pieces in enumerate(real):
         key = segmentation.instance(joint)
-        pieces_per_segment[key] = pieces_per_segment.get(key, 0) + sum(p[2] > 0 for p in joint_pieces)
+        pieces_per_segment[key] = pieces_per_segment.get(key, 0) + sum(
+            p[2] > 0 for p in joint_pieces
+        )
 
     out = []
     for joint, joint_pieces in enumerate(real):

@@ -71,8 +71,12 @@ def geom_probes(humanoid: Humanoid) -> Probes:
             points = np.outer(heights, rotation[:, 2])
             radii = np.full(CAPSULE_SAMPLES, size[0])
         elif kind == int(mujoco.mjtGeom.mjGEOM_BOX):
-            across, along = np.meshgrid(np.linspace(-1, 1, BOX_GRID[0]), np.linspace(-1, 1, BOX_GRID[1]))
-            grid = np.column_stack([along.ravel() * size[0], across.ravel() * size[1], np.full(along.size, -size[2])])
+            across, along = np.meshgrid(
+                np.linspace(-1, 1, BOX_GRID[0]), np.linspace(-1, 1, BOX_GRID[1])
+            )
+            grid = np.column_stack(
+                [along.ravel() * size[0], across.ravel() * size[1], np.full(along.size, -size[2])]
+            )
             points = grid @ rotation.T
             radii = np.zeros(len(points))
         else:
@@ -88,7 +92,6 @@ def geom_probes(humanoid: Humanoid) -> Probes:
         np.vstack(local),
         np.concatenate(radius),
         np.array(geoms),
-        np.isin(joints_array, list(foot_joints)) & np.isin(
-            model.geom_type[np.array(geoms)], [int(mujoco.mjtGeom.mjGEOM_BOX)]
-        ),
+        np.isin(joints_array, list(foot_joints))
+        & np.isin(model.geom_type[np.array(geoms)], [int(mujoco.mjtGeom.mjGEOM_BOX)]),
     )

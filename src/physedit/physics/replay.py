@@ -64,7 +64,9 @@ def motion_to_qpos(motion: Motion, humanoid: Humanoid) -> np.ndarray:
     if motion.skeleton.joint_names != skeleton.joint_names or not np.allclose(
         motion.skeleton.offsets, skeleton.offsets, atol=1e-9
     ):
-        raise ParameterError("the motion's skeleton differs from the one the humanoid was built from")
+        raise ParameterError(
+            "the motion's skeleton differs from the one the humanoid was built from"
+        )
     qpos = np.tile(humanoid.model.qpos0, (motion.num_frames, 1))
     qpos[:, 0:3] = motion.root_translation
     translations = motion.local_translations()
@@ -73,7 +75,9 @@ def motion_to_qpos(motion: Motion, humanoid: Humanoid) -> np.ndarray:
         adr = humanoid.quat_address[joint]
         if adr >= 0:
             qpos[:, adr : adr + 4] = rotations.normalize(motion.rotations_wxyz[:, joint])
-        elif np.any(rotations.angle_between(motion.rotations_wxyz[:, joint], rotations.IDENTITY_WXYZ) > 1e-6):
+        elif np.any(
+            rotations.angle_between(motion.rotations_wxyz[:, joint], rotations.IDENTITY_WXYZ) > 1e-6
+        ):
             fixed.append(skeleton.joint_names[joint])
         slide = humanoid.slide_address[joint]
         if slide >= 0:
@@ -99,7 +103,9 @@ def _differences(qpos: np.ndarray, humanoid: Humanoid) -> np.ndarray:
             qadr, vadr = qadr + 3, vadr + 3
         if kind in (_FREE, _BALL):
             quats = qpos[:, qadr : qadr + 4]
-            out[:, vadr : vadr + 3] = rotations.log(rotations.multiply(rotations.conjugate(quats[:-1]), quats[1:]))
+            out[:, vadr : vadr + 3] = rotations.log(
+                rotations.multiply(rotations.conjugate(quats[:-1]), quats[1:])
+            )
         else:
             out[:, vadr] = np.diff(qpos[:, qadr])
     return out
@@ -115,7 +121,9 @@ def replay(motion: Motion, humanoid: Humanoid, lowpass_hz: float | None = None) 
             at or above 90 % of the Nyquist frequency or for clips too short to filter (<= 9 frames).
     """
     if motion.num_frames < 3:
-        raise ParameterError(f"replay needs at least 3 frames for accelerations, the motion has {motion.num_frames}")
+        raise ParameterError(
+            f"replay needs at least 3 frames for accelerations, the motion has {motion.num_frames}"
+        )
     qpos = motion_to_qpos(motion, humanoid)
     dt = 1.0 / motion.fps
     steps = _differences(qpos, humanoid)  # (T-1, nv)

@@ -62,16 +62,29 @@ def build_scene(
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
     spec.add_texture(
-        name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
-        rgb1=[0.55, 0.6, 0.65], rgb2=[0.45, 0.5, 0.55], width=512, height=512,
+        name="grid",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        rgb1=[0.55, 0.6, 0.65],
+        rgb2=[0.45, 0.5, 0.55],
+        width=512,
+        height=512,
     )
-    spec.add_material(name="ground", textures=["", "grid"], texrepeat=[10, 10], texuniform=True, reflectance=0.1)
+    spec.add_material(
+        name="ground", textures=["", "grid"], texrepeat=[10, 10], texuniform=True, reflectance=0.1
+    )
     attributes = {
-        "contype": 0, "conaffinity": 1, "material": "ground", "friction": [friction, 0.005, 0.0001],
+        "contype": 0,
+        "conaffinity": 1,
+        "material": "ground",
+        "friction": [friction, 0.005, 0.0001],
     }
     if terrain is None:
         geom = spec.worldbody.add_geom(
-            name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, pos=[0, 0, ground_height], size=[0, 0, 0.05]
+            name="ground",
+            type=mujoco.mjtGeom.mjGEOM_PLANE,
+            pos=[0, 0, ground_height],
+            size=[0, 0, 0.05],
         )
         for key, value in attributes.items():
             setattr(geom, key, value)
@@ -81,12 +94,19 @@ def build_scene(
         field.add_to(spec, name="ground", **attributes)
         error = float(field.max_error_m)
     spec.worldbody.add_light(
-        name="sun", pos=[0, 0, 6], dir=[0.3, 0.3, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
-        diffuse=[0.7, 0.7, 0.7], castshadow=True,
+        name="sun",
+        pos=[0, 0, 6],
+        dir=[0.3, 0.3, -1],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+        diffuse=[0.7, 0.7, 0.7],
+        castshadow=True,
     )
     root = humanoid.skeleton.joint_names[0]
     spec.body(root).add_camera(
-        name="side", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM, pos=[0, -4.0, 0.3], xyaxes=[1, 0, 0, 0, 0, 1]
+        name="side",
+        mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+        pos=[0, -4.0, 0.3],
+        xyaxes=[1, 0, 0, 0, 0, 1],
     )
     model = spec.compile()
     ground = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ground")

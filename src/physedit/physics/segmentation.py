@@ -89,10 +89,12 @@ def _path(skeleton: Skeleton, joint: int) -> list[int]:
     return path[::-1]
 
 
-def _tips(skeleton: Skeleton, positions: np.ndarray, sites: np.ndarray) -> list[tuple[int, np.ndarray]]:
+def _tips(
+    skeleton: Skeleton, positions: np.ndarray, sites: np.ndarray
+) -> list[tuple[int, np.ndarray]]:
     """(joint, point) for every End Site, and every leaf joint without one."""
     tips = [(int(parent), sites[i]) for i, parent in enumerate(skeleton.end_site_parents)]
-    with_sites = set(int(p) for p in skeleton.end_site_parents)
+    with_sites = {int(p) for p in skeleton.end_site_parents}
     for joint in range(skeleton.num_joints):
         if skeleton.children(joint).size == 0 and joint not in with_sites:
             tips.append((joint, positions[joint]))
@@ -106,12 +108,16 @@ def _common_depth(path_a: list[int], path_b: list[int]) -> int:
     return depth - 1
 
 
-def _limb(skeleton: Skeleton, positions: np.ndarray, branch: int, tip_joint: int, tip: np.ndarray) -> dict:
+def _limb(
+    skeleton: Skeleton, positions: np.ndarray, branch: int, tip_joint: int, tip: np.ndarray
+) -> dict:
     """Upper, lower and end joints of the limb that leaves the trunk at ``branch`` and ends at ``tip``."""
     path = _path(skeleton, tip_joint)
     chain = path[path.index(branch) + 1 :]
     points = np.vstack([positions[[branch] + chain], tip])
-    lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)  # bone k starts at joint ([branch] + chain)[k]
+    lengths = np.linalg.norm(
+        np.diff(points, axis=0), axis=1
+    )  # bone k starts at joint ([branch] + chain)[k]
     starts = [branch] + chain
     long_bones = [k for k in range(len(lengths)) if lengths[k] >= 0.5 * lengths.max()]
     if len(long_bones) < 2 or long_bones[-1] >= len(chain):
@@ -137,12 +143,18 @@ def segment_skeleton(skeleton: Skeleton) -> Segmentation:
     first = order[0]
     first_path = _path(skeleton, tips[first][0])
     second = next(
-        (i for i in order[1:] if _common_depth(first_path, _path(skeleton, tips[i][0])) <= _MAX_LEG_BRANCH_DEPTH),
+        (
+            i
+            for i in order[1:]
+            if _common_depth(first_path, _path(skeleton, tips[i][0])) <= _MAX_LEG_BRANCH_DEPTH
+        ),
         None,
     )
     if second is None:
-        raise ParameterError("cannot find two legs in the skeleton: its two lowest tips share a limb")
-    head_joint, head_tip = tips[order[-1]]
+        raise ParameterError(
+            "cannot find two legs in the skeleton: its two lowest tips share a limb"
+        )
+    head_joint = tips[order[-1]][0]
     spine = _path(skeleton, head_joint)
 
     up = np.array([0.0, 0.0, 1.0])
@@ -155,11 +167,15 @@ def segment_skeleton(skeleton: Skeleton) -> Segmentation:
     forward = sum(part["tip"] - positions[part["end"]] for part in leg_parts)
     forward[2] = 0.0
     if np.linalg.norm(forward) < 1e-6:
-        raise ParameterError("cannot tell which way the rest pose faces: the toes are straight below the ankles")
+        raise ParameterError(
+            "cannot tell which way the rest pose faces: the toes are straight below the ankles"
+        )
     forward /= np.linalg.norm(forward)
     left = np.cross(up, forward)
 
-    arm_parts = _arm_parts(skeleton, positions, tips, spine, {tips[first][0], tips[second][0], head_joint})
+    arm_parts = _arm_parts(
+        skeleton, positions, tips, spine, {tips[first][0], tips[second][0], head_joint}
+    )
     root = positions[0]
 
     def side_of(part: dict) -> str:
@@ -171,10 +187,14 @@ def segment_skeleton(skeleton: Skeleton) -> Segmentation:
         raise ParameterError("both legs of the skeleton lie on the same side of its root")
 
     segments, sides = _label(skeleton, positions, spine, legs, arms)
-    return Segmentation(tuple(segments), tuple(sides), (legs[0], legs[1]), arms, positions, forward, left)
+    return Segmentation(
+        tuple(segments), tuple(sides), (legs[0], legs[1]), arms, positions, forward, left
+    )
 
 
-def _arm_parts(skeleton: Skeleton, positions: np.ndarray, tips: list, spine: list[int], taken: set[int]) -> list[dict]:
+def _arm_parts(
+    skeleton: Skeleton, positions: np.ndarray, tips: list, spine: list[int], taken: set[int]
+) -> list[dict]:
     """The (at most two) longest branches off the spine that are not legs or the head."""
     best: dict[int, tuple[float, int, np.ndarray, int]] = {}
     for tip_joint, tip in tips:
@@ -198,7 +218,9 @@ def _arm_parts(skeleton: Skeleton, positions: np.ndarray, tips: list, spine: lis
     return parts
 
 
-def _label(skeleton: Skeleton, positions: np.ndarray, spine: list[int], legs, arms) -> tuple[list[str], list[str]]:  # noqa: ANN001
+def _label(
+    skeleton: Skeleton, positions: np.ndarray, spine: list[int], legs, arms
+) -> tuple[list[str], list[str]]:
     count = skeleton.num_joints
     segments = [""] * count
     sides = [""] * count
@@ -242,7 +264,9 @@ def _label(skeleton: Skeleton, positions: np.ndarray, spine: list[int], legs, ar
     for joint in range(count):
         if not segments[joint]:
             parent = int(skeleton.parents[joint])
-            segments[joint], sides[joint] = (segments[parent], sides[parent]) if parent >= 0 else ("lower_trunk", "")
+            segments[joint], sides[joint] = (
+                (segments[parent], sides[parent]) if parent >= 0 else ("lower_trunk", "")
+            )
     return segments, sides
 
 

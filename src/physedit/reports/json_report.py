@@ -32,7 +32,7 @@ def _plain(value: object) -> object:
     return value
 
 
-def report_to_dict(report, kind: str = "check") -> dict:  # noqa: ANN001
+def report_to_dict(report, kind: str = "check") -> dict:
     """The JSON document of a report (anything with ``metrics``, ``passed`` and ``meta``)."""
     from physedit import __version__
 
@@ -48,11 +48,26 @@ def report_to_dict(report, kind: str = "check") -> dict:  # noqa: ANN001
         }
         for metric in report.metrics
     }
-    meta = {"schema": SCHEMA, "schema_version": SCHEMA_VERSION, "kind": kind, "tool": "physedit", "tool_version": __version__}
+    meta = {
+        "schema": SCHEMA,
+        "schema_version": SCHEMA_VERSION,
+        "kind": kind,
+        "tool": "physedit",
+        "tool_version": __version__,
+    }
     meta.update(report.meta)
-    return _plain({"schema_version": SCHEMA_VERSION, "passed": bool(report.passed), "metrics": metrics, "meta": meta})
+    return _plain(
+        {
+            "schema_version": SCHEMA_VERSION,
+            "passed": bool(report.passed),
+            "metrics": metrics,
+            "meta": meta,
+        }
+    )
 
 
-def write_json(report, path: str | os.PathLike, kind: str = "check") -> Path:  # noqa: ANN001
+def write_json(report, path: str | os.PathLike, kind: str = "check") -> Path:
     """Write the report's JSON document to ``path`` (atomically)."""
-    return write_text_atomic(path, json.dumps(report_to_dict(report, kind), indent=2, allow_nan=False) + "\n")
+    return write_text_atomic(
+        path, json.dumps(report_to_dict(report, kind), indent=2, allow_nan=False) + "\n"
+    )

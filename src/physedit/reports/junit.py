@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import math
 import os
-import xml.etree.ElementTree as ElementTree
 from pathlib import Path
+from xml.etree import ElementTree
 
 from physedit.reports.files import write_text_atomic
 from physedit.reports.terminal import format_value
 
 
-def _verdict_text(metric) -> str:  # noqa: ANN001
+def _verdict_text(metric) -> str:
     value = f"{format_value(metric.value)} {metric.unit}"
     if metric.threshold is None:
         return f"{metric.name} = {value} (reported, not gated)"
@@ -19,7 +19,7 @@ def _verdict_text(metric) -> str:  # noqa: ANN001
     return f"{metric.name} = {value}, must be {sign} {format_value(metric.threshold)} {metric.unit}"
 
 
-def junit_xml(report, suite: str = "physedit check") -> str:  # noqa: ANN001
+def junit_xml(report, suite: str = "physedit check") -> str:
     """The JUnit XML text of a report: a <testsuite> with one <testcase> per metric."""
     clip = report.meta.get("clip") or "motion"
     failures = sum(metric.passed is False for metric in report.metrics)
@@ -33,16 +33,26 @@ def junit_xml(report, suite: str = "physedit check") -> str:  # noqa: ANN001
         time=f"{sum(report.meta.get('seconds', {}).values()):.3f}",
     )
     for metric in report.metrics:
-        case = ElementTree.SubElement(root, "testcase", classname=f"physedit.{metric.group or 'metric'}", name=metric.name)
+        case = ElementTree.SubElement(
+            root, "testcase", classname=f"physedit.{metric.group or 'metric'}", name=metric.name
+        )
         if metric.passed is False:
-            failure = ElementTree.SubElement(case, "failure", message=_verdict_text(metric), type="threshold")
+            failure = ElementTree.SubElement(
+                case, "failure", message=_verdict_text(metric), type="threshold"
+            )
             failure.text = metric.description
         out = ElementTree.SubElement(case, "system-out")
-        out.text = _verdict_text(metric) + ("" if not math.isnan(metric.value) else " (nothing to measure)")
+        out.text = _verdict_text(metric) + (
+            "" if not math.isnan(metric.value) else " (nothing to measure)"
+        )
     ElementTree.indent(root)
-    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ElementTree.tostring(root, encoding="unicode") + "\n"
+    return (
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        + ElementTree.tostring(root, encoding="unicode")
+        + "\n"
+    )
 
 
-def write_junit(report, path: str | os.PathLike, suite: str = "physedit check") -> Path:  # noqa: ANN001
+def write_junit(report, path: str | os.PathLike, suite: str = "physedit check") -> Path:
     """Write the report's JUnit XML to ``path`` (atomically)."""
     return write_text_atomic(path, junit_xml(report, suite))

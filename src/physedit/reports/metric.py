@@ -36,7 +36,9 @@ class Metric:
 
     def __post_init__(self) -> None:
         if self.limit not in LIMIT_KINDS:
-            raise ParameterError(f"metric {self.name!r}: limit must be one of {LIMIT_KINDS}, got {self.limit!r}")
+            raise ParameterError(
+                f"metric {self.name!r}: limit must be one of {LIMIT_KINDS}, got {self.limit!r}"
+            )
         object.__setattr__(self, "value", float(self.value))
         if self.threshold is not None:
             object.__setattr__(self, "threshold", float(self.threshold))

@@ -16,13 +16,13 @@ def format_value(value: float | None) -> str:
     return f"{value:.4g}"
 
 
-def _verdict(metric) -> str:  # noqa: ANN001
+def _verdict(metric) -> str:
     if metric.passed is None:
         return ""
     return "ok" if metric.passed else "FAIL"
 
 
-def format_table(report, title: str = "physedit check") -> str:  # noqa: ANN001
+def format_table(report, title: str = "physedit check") -> str:
     """The report as aligned text: a header, the metrics by group, and the overall verdict."""
     meta = report.meta
     lines = [f"{title}: {meta.get('clip') or 'motion'}"]
@@ -38,13 +38,28 @@ def format_table(report, title: str = "physedit check") -> str:  # noqa: ANN001
         if metric.group != group:
             group = metric.group
             rows.append((f"[{group}]", "", "", "", ""))
-        limit = "" if metric.threshold is None else f"{'<=' if metric.limit == 'max' else '>='} {format_value(metric.threshold)}"
-        rows.append((f"  {metric.name}", format_value(metric.value), metric.unit, limit, _verdict(metric)))
+        limit = (
+            ""
+            if metric.threshold is None
+            else f"{'<=' if metric.limit == 'max' else '>='} {format_value(metric.threshold)}"
+        )
+        rows.append(
+            (f"  {metric.name}", format_value(metric.value), metric.unit, limit, _verdict(metric))
+        )
     widths = [max(len(row[i]) for row in rows) for i in range(5)]
     for row in rows:
-        cells = [row[0].ljust(widths[0]), row[1].rjust(widths[1]), row[2].ljust(widths[2]), row[3].ljust(widths[3]), row[4]]
+        cells = [
+            row[0].ljust(widths[0]),
+            row[1].rjust(widths[1]),
+            row[2].ljust(widths[2]),
+            row[3].ljust(widths[3]),
+            row[4],
+        ]
         lines.append("  " + "  ".join(cells).rstrip())
     failed = [metric.name for metric in report.metrics if metric.passed is False]
-    lines.append(f"PASSED: all {sum(m.passed is not None for m in report.metrics)} gated metrics hold" if not failed
-                 else f"FAILED: {len(failed)} metric(s) over threshold: {', '.join(failed)}")
+    lines.append(
+        f"PASSED: all {sum(m.passed is not None for m in report.metrics)} gated metrics hold"
+        if not failed
+        else f"FAILED: {len(failed)} metric(s) over threshold: {', '.join(failed)}"
+    )
     return "\n".join(lines)
