@@ -104,17 +104,17 @@
                     <joint name="LeftHand" type="ball" range="0 1.74533" limited="true"/>
                     <body name="LeftFingerBase">
                       <inertial pos="0.0186597 0 0" quat="0 0.707107 0 0.707107" mass="0.122009" diaginertia="6.7016e-05 4.47192e-05 2.73242e-05"/>
-                      <joint name="LeftFingerBase" type="ball" range="0 1.74533" limited="true"/>
+                      <joint name="LeftFingerBase" type="ball" range="0 2.0944" limited="true"/>
                       <geom name="LeftFingerBase_bone0" size="0.0307681" pos="0.0186597 0 0" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
                       <body name="LeftHandIndex1" pos="0.0373194 0 0">
                         <inertial pos="0.0150441 0 0" quat="0 0.707107 0 0.707107" mass="0.0983678" diaginertia="3.5121e-05 2.34359e-05 1.43198e-05"/>
-                        <joint name="LeftHandIndex1" type="ball" range="0 1.74533" limited="true"/>
+                        <joint name="LeftHandIndex1" type="ball" range="0 2.0944" limited="true"/>
                         <geom name="LeftHandIndex1_bone0" size="0.0286366" pos="0.0150441 0 0" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
                       </body>
                     </body>
                     <body name="LThumb">
                       <inertial pos="0.0152739 -0.0152739 0" quat="0.270598 0.653281 -0.270598 0.653281" mass="0.141237" diaginertia="0.000103958 6.93701e-05 4.23864e-05"/>
-                      <joint name="LThumb" type="ball" range="0 1.74533" limited="true"/>
+                      <joint name="LThumb" type="ball" range="0 2.0944" limited="true"/>
                       <geom name="LThumb_bone0" size="0.0323063" pos="0.0152739 -0.0152739 0" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
                     </body>
                   </body>
@@ -140,17 +140,17 @@
                     <joint name="RightHand" type="ball" range="0 1.74533" limited="true"/>
                     <body name="RightFingerBase">
                       <inertial pos="-0.0206138 0 0" quat="0 0.707107 0 0.707107" mass="0.123808" diaginertia="8.29931e-05 5.53806e-05 3.38385e-05"/>
-                      <joint name="RightFingerBase" type="ball" range="0 1.74533" limited="true"/>
+                      <joint name="RightFingerBase" type="ball" range="0 2.0944" limited="true"/>
                       <geom name="RightFingerBase_bone0" size="0.0309186" pos="-0.0206138 0 0" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
                       <body name="RightHandIndex1" pos="-0.0412276 0 0">
                         <inertial pos="-0.0166192 0 0" quat="0 0.707107 0 0.707107" mass="0.0998159" diaginertia="4.34911e-05 2.90212e-05 1.77325e-05"/>
-                        <joint name="RightHandIndex1" type="ball" range="0 1.74533" limited="true"/>
+                        <joint name="RightHandIndex1" type="ball" range="0 2.0944" limited="true"/>
                         <geom name="RightHandIndex1_bone0" size="0.0287764" pos="-0.0166192 0 0" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
                       </body>
                     </body>
                     <body name="RThumb">
                       <inertial pos="-0.0168729 -0.0168729 0" quat="0.653281 0.270598 -0.653281 0.270598" mass="0.143316" diaginertia="0.000128732 8.59015e-05 5.24874e-05"/>
-                      <joint name="RThumb" type="ball" range="0 1.74533" limited="true"/>
+                      <joint name="RThumb" type="ball" range="0 2.0944" limited="true"/>
                       <geom name="RThumb_bone0" size="0.032464" pos="-0.0168729 -0.0168729 0" conaffinity="0" rgba="0.85 0.7 0.55 1"/>
                     </body>
                   </body>

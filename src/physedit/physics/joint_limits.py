@@ -48,7 +48,7 @@ _RANGE_DEG = {
     "upper_arm": 180.0,
     "forearm": 160.0,
     "wrist": 100.0,
-    "fingers": 100.0,
+    "fingers": 120.0,
 }
 
 
