@@ -6,14 +6,12 @@ import argparse
 import os
 import time
 
+from physedit.cli.arguments import add_body_mass_option, add_clip_options, add_solver_options
 from physedit.cli.check import SHORTCUTS, thresholds_from
 from physedit.cli.contacts import _terrain as load_terrain_spec
 from physedit.cli.edit import solver_options
-from physedit.editing.edit import SOLVERS
 from physedit.errors import ParameterError
 from physedit.motion import read_bvh
-from physedit.motion.bvh import UNITS
-from physedit.physics.anthropometry import DEFAULT_BODY_MASS
 from physedit.physics.catalogue import resolve_thresholds
 from physedit.reports.comparison import compare
 from physedit.reports.html import write_report
@@ -35,12 +33,7 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
         "--terrain", required=True, help="a shipped terrain's name (e.g. stairs_up) or a mesh file"
     )
     parser.add_argument("-o", "--output", required=True, help="the HTML report to write")
-    parser.add_argument(
-        "--solver",
-        choices=sorted(SOLVERS),
-        default="spline",
-        help="editing solver (default spline)",
-    )
+    add_solver_options(parser)
     parser.add_argument(
         "--frames",
         type=int,
@@ -56,31 +49,14 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
         help="size of a rendered frame in pixels (default 320 240)",
     )
     parser.add_argument(
-        "--option",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="a solver option, as for 'physedit edit' (repeatable)",
-    )
-    parser.add_argument(
         "--threshold",
         action="append",
         default=[],
         metavar="NAME=VALUE",
         help="a check threshold, as for 'physedit check' (VALUE 'none' reports without gating); repeatable",
     )
-    parser.add_argument(
-        "--body-mass",
-        type=float,
-        default=DEFAULT_BODY_MASS,
-        help="humanoid mass in kg (default 70)",
-    )
-    parser.add_argument(
-        "--unit", choices=sorted(UNITS), help="the clip's length unit (default: detect)"
-    )
-    parser.add_argument(
-        "--up-axis", choices=("y", "z"), default="y", help="the clip's up axis (default y)"
-    )
+    add_body_mass_option(parser)
+    add_clip_options(parser)
     parser.set_defaults(handler=run, **dict.fromkeys(SHORTCUTS))
 
 
