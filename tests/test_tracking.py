@@ -2,8 +2,8 @@
 
 Expected values come from the construction: a body let go 1 m above the ground falls freely, so its
 root is 0.3 m below the reference after t with v0 t + g t^2 / 2 = 0.3 (v0 the reference's downward
-start speed); a reference that sinks at 0.5 m/s from 0.5 s on leaves a body standing on the ground
-0.5 m above it after 1.5 s.
+start speed); a reference that sinks at 2 m/s from 0.5 s on leaves a body standing on the ground
+0.5 m above it at 0.75 s (fast enough that the body has no time to do anything about it).
 """
 
 from __future__ import annotations
@@ -76,11 +76,11 @@ def test_reference_walking_into_the_ground_fails_at_half_a_metre():
     motion = standing()
     times = np.arange(motion.num_frames) / motion.fps
     sink = np.zeros((motion.num_frames, 3))
-    sink[:, 2] = -0.5 * np.clip(times - 0.5, 0.0, None)
+    sink[:, 2] = -2.0 * np.clip(times - 0.5, 0.0, None)
     result = track(shifted(motion, sink))
     assert result.fall is not None and result.fall.reason == "deviation"
-    # The body stays on the ground; the reference is 0.5 m below it at 1.5 s.
-    assert result.fall.time == pytest.approx(1.5, abs=0.06)
+    # The body stays on the ground; the reference is 0.5 m below it at 0.75 s.
+    assert result.fall.time == pytest.approx(0.75, abs=2.5 / motion.fps)
 
 
 def test_residual_mode_holds_a_hovering_body_with_its_weight():

@@ -11,10 +11,11 @@ acceleration, so inverse and forward dynamics agree. The joints' part is what th
 the six root rows r must be zero, since nothing may push the root. The servo therefore changes the
 accelerations by the least (weighted) amount that cancels r, damped Gauss-Newton steps on
 
-    phi(a) = r(a)^T G r(a) + c |a - a_des|^2_W,      G = (M^-1)_root,
+    phi(a) = r(a)^T G r(a) + sum_j (tau_j(a) - clip(tau_j(a)))^2 / M_jj + c |a - a_des|^2_W,
 
-with dr/da = M_root + J^T D J (the active contact rows' stiffness). G weighs the residual by the
-acceleration error it would cause. Balance comes from this: pushing the stance feet against the
+G = (M^-1)_root, with d(qfrc_inverse)/da = M + J^T D J (the active contact rows' stiffness). G
+weighs the residual by the acceleration error it would cause; the second term does the same for
+joint torques beyond the motors' limits, so the plan stays within what the motors can do. Balance comes from this: pushing the stance feet against the
 ground is what cancels the root residual, within the friction cones and the soles' extent, and
 whatever cannot be cancelled shows as the root falling behind its reference, which the root
 feedback then acts on. The torques go to the humanoid's motors, clipped to their limits.
@@ -95,6 +96,7 @@ class InverseDynamicsServo:
         self._joint_actuators = joints
         self._joint_dofs = tracking.actuator_dofs[joints]
         self._gear = model.actuator_gear[joints, np.argmax(np.abs(model.actuator_gear[joints, :6]), axis=1)]
+        self._limits = tracking.torque_limits[joints]
         self._full = np.zeros((model.nv, model.nv))
         self._unit = np.eye(model.nv)[:6].copy()
         self._inverse_rows = np.zeros((6, model.nv))
@@ -130,30 +132,42 @@ class InverseDynamicsServo:
         chol = np.linalg.cholesky(self._inverse_rows[:, :6] + 1e-12 * np.eye(6))
         if self.residual:
             chol *= np.sqrt(self.gains.residual_price)
+        mujoco.mj_fullM(model, data, self._full)
+        torque_scale = 1.0 / np.sqrt(np.diag(self._full)[self._joint_dofs])
+
+        def violation() -> tuple[np.ndarray, np.ndarray]:
+            """The weighted root residual and torques beyond the limits at data.qacc, and which joints exceed."""
+            forces = data.qfrc_inverse[self._joint_dofs]
+            excess = forces - np.clip(forces, -self._limits, self._limits)
+            over = np.flatnonzero(excess)
+            return np.concatenate([chol.T @ data.qfrc_inverse[:6], torque_scale[over] * excess[over]]), over
 
         data.qacc[:] = wanted
         mujoco.mj_inverse(model, data)
         best = wanted.copy()
         residual = data.qfrc_inverse[:6].copy()
-        scaled = chol.T @ residual
+        scaled, over = violation()
         best_phi = float(scaled @ scaled)
         step_size = 1.0
         for _ in range(self.gains.iterations):
             if best_phi < 1e-8:
                 break
-            slope = chol.T @ self._root_slope(data)  # (6, nv)
+            slope = self._slope(data, self._joint_dofs[over])  # (6 + k, nv)
+            slope[:6] = chol.T @ slope[:6]
+            slope[6:] *= torque_scale[over, None]
             gradient = slope.T @ scaled + cost * (best - wanted)
-            # (S^T S + diag(cost))^-1 g by Woodbury: 6x6 instead of nv x nv.
+            # (S^T S + diag(cost))^-1 g by Woodbury: (6 + k) square instead of nv x nv.
             weighted = slope / cost
-            delta = -(gradient / cost - weighted.T @ np.linalg.solve(np.eye(6) + weighted @ slope.T, weighted @ gradient))
+            inner = np.eye(slope.shape[0]) + weighted @ slope.T
+            delta = -(gradient / cost - weighted.T @ np.linalg.solve(inner, weighted @ gradient))
             data.qacc[:] = best + step_size * delta
             mujoco.mj_inverse(model, data)
-            trial = chol.T @ data.qfrc_inverse[:6]
+            trial, trial_over = violation()
             change = data.qacc - wanted
             phi = float(trial @ trial + change @ (cost * change))
             if phi < best_phi:
                 best[:] = data.qacc
-                best_phi, scaled, residual = phi, trial, data.qfrc_inverse[:6].copy()
+                best_phi, scaled, over, residual = phi, trial, trial_over, data.qfrc_inverse[:6].copy()
                 step_size = 1.0
             else:
                 step_size *= 0.3
@@ -167,16 +181,19 @@ class InverseDynamicsServo:
             data.ctrl[self.tracking.residual_actuators] = residual
         return residual
 
-    def _root_slope(self, data: mujoco.MjData) -> np.ndarray:
-        """Shape (6, nv): d(root rows of qfrc_inverse) / d(qacc) at the current inverse solution."""
+    def _slope(self, data: mujoco.MjData, dofs: np.ndarray) -> np.ndarray:
+        """Shape (6 + k, nv): d(qfrc_inverse) / d(qacc) for the root rows and rows ``dofs`` (k,).
+
+        M (filled by the caller this step) plus J^T D J of the contact rows that push.
+        """
         model = self.tracking.model
-        mujoco.mj_fullM(model, data, self._full)
-        slope = self._full[:6].copy()
+        rows_wanted = np.concatenate([np.arange(6), dofs])
+        slope = self._full[rows_wanted].copy()
         rows = data.nefc
         if rows:
             jacobian = data.efc_J[: rows * model.nv].reshape(rows, model.nv)
             active = data.efc_force[:rows] > 0
             if active.any():
                 pushing = jacobian[active]
-                slope += (pushing[:, :6].T * data.efc_D[:rows][active]) @ pushing
+                slope += (pushing[:, rows_wanted].T * data.efc_D[:rows][active]) @ pushing
         return slope

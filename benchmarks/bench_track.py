@@ -1,0 +1,107 @@
+"""Physics tracking of every shared clip on flat ground and of edited walks on the shipped terrains.
+
+For each clip and controller: whether the whole clip was tracked, the time tracked (and of how
+much), the global MPJPE over the tracked frames, and the speed as a multiple of real time (simulated
+seconds over wall seconds of the simulation, measured in the same run; the baseline is real time
+itself). Each clip is cut to its first --max-seconds so that the run stays bounded on the shared
+2-core machine; the load average is printed with the table because wall time follows it.
+
+Edited walks: each walk (--walks) edited onto each shipped terrain with ``physedit.edit`` (spline
+solver, path laid along +x), then tracked on that terrain's height field.
+
+Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers servo sampling] [--max-seconds 6]
+     [--terrains] [--walks 02_01-walk 07_01-walk 08_01-walk] [--clips NAME ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from physedit.errors import PhyseditWarning
+from physedit.motion import read_bvh
+from physedit.physics.tracking import track
+
+ROOT = Path(__file__).resolve().parents[1]
+MOCAP = ROOT.parent / "shared" / "mocap"
+TERRAINS = ("flat", "bumps", "rough_bumps", "slope", "stairs_up", "stairs_down", "rubble", "plateau")
+WALKS = ("02_01-walk", "07_01-walk", "08_01-walk")
+
+
+def _row(label: str, controller: str, motion, terrain=None) -> dict:  # noqa: ANN001
+    started = time.perf_counter()
+    result = track(motion, terrain, controller)
+    wall = time.perf_counter() - started
+    fall = result.fall
+    return {
+        "clip": label, "controller": controller, "success": fall is None, "tracked_s": result["time_tracked"],
+        "duration_s": motion.duration, "mpjpe_mm": result["mpjpe_global"], "rt": result.meta["real_time_factor"],
+        "wall_s": wall, "why": "" if fall is None else f"{fall.reason} at {fall.time:.2f} s",
+    }
+
+
+def _print(rows: list[dict], title: str) -> None:
+    print(f"\n{title}")
+    print(f"{'clip':44s} {'ctrl':8s} {'ok':3s} {'tracked':>15s} {'MPJPE mm':>9s} {'x real time':>11s}  why")
+    for row in rows:
+        tracked = f"{row['tracked_s']:.2f}/{row['duration_s']:.2f} s"
+        print(f"{row['clip']:44s} {row['controller']:8s} {'yes' if row['success'] else 'no':3s} {tracked:>15s} "
+              f"{row['mpjpe_mm']:9.1f} {row['rt']:11.2f}  {row['why']}")
+    for controller in sorted({row["controller"] for row in rows}):
+        mine = [row for row in rows if row["controller"] == controller]
+        share = np.mean([row["tracked_s"] / row["duration_s"] for row in mine])
+        print(f"  {controller}: {sum(r['success'] for r in mine)}/{len(mine)} tracked to the end, "
+              f"mean tracked share {share:.2f}, median MPJPE {np.median([r['mpjpe_mm'] for r in mine]):.1f} mm, "
+              f"median speed {np.median([r['rt'] for r in mine]):.2f}x real time")
+
+
+def _clip(path: Path, max_seconds: float):  # noqa: ANN202
+    motion = read_bvh(path)
+    frames = min(motion.num_frames, int(round(max_seconds * motion.fps)) + 1)
+    return motion[:frames]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--mocap", type=Path, default=MOCAP, help="folder of the shared clips")
+    parser.add_argument("--clips", nargs="*", help="clip names (without .bvh); default all")
+    parser.add_argument("--controllers", nargs="+", default=["servo", "sampling"], choices=["servo", "sampling"])
+    parser.add_argument("--max-seconds", type=float, default=6.0, help="track at most this much of each clip [s]")
+    parser.add_argument("--terrains", action="store_true", help="also track edited walks on the shipped terrains")
+    parser.add_argument("--walks", nargs="+", default=list(WALKS), help="walks to edit onto the terrains")
+    args = parser.parse_args()
+    warnings.simplefilter("ignore", PhyseditWarning)
+    print(f"load average at start: {os.getloadavg()}")
+    paths = sorted(args.mocap.glob("*.bvh"))
+    if args.clips:
+        paths = [p for p in paths if p.stem in args.clips]
+    rows = []
+    for path in paths:
+        motion = _clip(path, args.max_seconds)
+        for controller in args.controllers:
+            rows.append(_row(path.stem, controller, motion))
+            print(f"  done {path.stem} {controller}: {rows[-1]['why'] or 'tracked'} ({rows[-1]['wall_s']:.1f} s)", flush=True)
+    _print(rows, f"Flat ground, first {args.max_seconds:g} s of each clip")
+    if args.terrains:
+        from physedit import edit
+        from physedit.terrain import shipped
+
+        rows = []
+        for name in TERRAINS:
+            terrain = shipped(name)
+            for walk in args.walks:
+                edited = edit(_clip(args.mocap / f"{walk}.bvh", args.max_seconds), terrain).motion
+                for controller in args.controllers:
+                    rows.append(_row(f"{walk} on {name}", controller, edited, terrain))
+                    print(f"  done {walk} on {name} {controller}: {rows[-1]['why'] or 'tracked'}", flush=True)
+        _print(rows, "Edited walks on the shipped terrains")
+    print(f"\nload average at end: {os.getloadavg()}")
+
+
+if __name__ == "__main__":
+    main()
