@@ -3,6 +3,14 @@
 Conventions: SI units (metres, seconds, radians, kilograms), world Z up, quaternions (w, x, y, z).
 """
 
+import os
+import sys
+
+# MuJoCo picks its OpenGL backend when it is first imported, which the imports below do. On a Linux
+# machine without a display only EGL can render (pictures in reports); a user's own choice wins.
+if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
 from physedit.contacts import (
     ConstraintSet,
     detect_contacts,
