@@ -10,7 +10,7 @@ Edited walks: each walk (--walks) edited onto each shipped terrain with ``physed
 solver, path laid along +x), then tracked on that terrain's height field.
 
 Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers servo sampling] [--max-seconds 6]
-     [--terrains] [--walks 02_01-walk 07_01-walk 08_01-walk] [--clips NAME ...]
+     [--terrains] [--skip-flat] [--walks 02_01-walk 07_01-walk 08_01-walk] [--clips NAME ...]
 """
 
 from __future__ import annotations
@@ -73,11 +73,12 @@ def main() -> None:
     parser.add_argument("--controllers", nargs="+", default=["servo", "sampling"], choices=["servo", "sampling"])
     parser.add_argument("--max-seconds", type=float, default=6.0, help="track at most this much of each clip [s]")
     parser.add_argument("--terrains", action="store_true", help="also track edited walks on the shipped terrains")
+    parser.add_argument("--skip-flat", action="store_true", help="skip the shared clips on flat ground")
     parser.add_argument("--walks", nargs="+", default=list(WALKS), help="walks to edit onto the terrains")
     args = parser.parse_args()
     warnings.simplefilter("ignore", PhyseditWarning)
     print(f"load average at start: {os.getloadavg()}")
-    paths = sorted(args.mocap.glob("*.bvh"))
+    paths = [] if args.skip_flat else sorted(args.mocap.glob("*.bvh"))
     if args.clips:
         paths = [p for p in paths if p.stem in args.clips]
     rows = []
@@ -86,7 +87,8 @@ def main() -> None:
         for controller in args.controllers:
             rows.append(_row(path.stem, controller, motion))
             print(f"  done {path.stem} {controller}: {rows[-1]['why'] or 'tracked'} ({rows[-1]['wall_s']:.1f} s)", flush=True)
-    _print(rows, f"Flat ground, first {args.max_seconds:g} s of each clip")
+    if rows:
+        _print(rows, f"Flat ground, first {args.max_seconds:g} s of each clip")
     if args.terrains:
         from physedit import edit
         from physedit.terrain import shipped

@@ -102,7 +102,7 @@ def track_metrics(
         "mpjpe_root_relative": 1000.0 * float(relative.mean()),
         "root_position_error_mean": float(distances[:, 0].mean()),
         "heading_error_mean": float(yaw_error.mean()),
-        "foot_slip_speed_mean": float(np.nanmean(recording.slip_speed)) if on_feet.any() else np.nan,
+        "foot_slip_speed_mean": float(np.nanmean(recording.slip_speed)) if np.isfinite(recording.slip_speed).any() else np.nan,
         "cop_inside_share": float(np.mean(margins >= -COP_ALLOWANCE_M)) if margins.size else np.nan,
         "cop_margin_p5": float(np.percentile(margins, 5)) if margins.size else np.nan,
         "effort_rms": float(np.sqrt(np.mean(effort**2))) if effort.size else 0.0,
