@@ -15,6 +15,7 @@ from physedit.contacts import (
     Placement,
     constraints_from_contacts,
     detect_contacts,
+    point_positions,
     read_constraints,
     write_constraints,
 )
@@ -60,13 +61,33 @@ def test_the_file_is_plain_json_one_constraint_per_line(tmp_path, walk_constrain
     assert len(path.read_text().splitlines()) == len(walk_constraints) + 7
 
 
-def test_constraints_cover_each_phase_with_its_planted_points(walk, walk_constraints):
+def test_constraints_hold_each_phase_s_points_only_while_they_rest(walk, walk_constraints):
     contacts = detect_contacts(walk)
-    expected = sum(len(p.points) for p in contacts.phases)
-    assert len(walk_constraints) == expected
+    positions = point_positions(walk, ["left_heel", "left_ball", "right_heel", "right_ball"])
+    columns = {"left_heel": 0, "left_ball": 1, "right_heel": 2, "right_ball": 3}
+    radius = contacts.thresholds.hold_radius_m
+    for c in walk_constraints:
+        # Inside a contact phase that plants the point, one constraint per phase and point.
+        phase = next(
+            p
+            for p in contacts.phases
+            if p.first <= c.first and c.last <= p.last and c.point in p.points
+        )
+        assert (
+            sum(
+                d.point == c.point and phase.first <= d.first <= phase.last
+                for d in walk_constraints
+            )
+            == 1
+        )
+        # The point really stays at its target: a heel is held until it lifts at push-off, not
+        # over the 5-9 cm it still rises and rolls while low and slow enough to count as touching.
+        drift = np.linalg.norm(positions[c.first : c.last + 1, columns[c.point]] - c.target, axis=1)
+        assert drift.max() <= radius + 0.005, (c.point, c.first, c.last, drift.max())
+    # Every complete step holds its heel and its ball a good part of the stance, and a point's
+    # phases within one step share one target: the heel does not jump at the ball strike.
     flat = [c for c in walk_constraints if c.orientation_wxyz is not None]
     assert flat and all(c.point.endswith("_heel") for c in flat)
-    # A point's phases within one step share one target: the heel does not jump at the ball strike.
     for step in contacts.steps:
         for role in ("heel", "ball"):
             point = f"{step.foot}_{role}"
@@ -74,6 +95,9 @@ def test_constraints_cover_each_phase_with_its_planted_points(walk, walk_constra
                 c for c in walk_constraints.of_point(point) if step.first <= c.first <= step.last
             ]
             assert all(np.array_equal(c.target, mine[0].target) for c in mine)
+            if step.complete:
+                held = sum(c.last - c.first + 1 for c in mine)
+                assert held >= 0.4 * (step.last - step.first + 1), (step, point, held)
 
 
 def test_a_hand_written_file_with_a_hand_constraint_reads(tmp_path, walk):

@@ -107,6 +107,48 @@ def test_estimated_ground_is_the_planted_level_of_the_lowest_point():
     np.testing.assert_allclose(contacts.ground.levels, 0.2 + CLEARANCE["ball"], atol=0.003)
 
 
+def test_estimated_ground_of_a_tilted_floor_is_one_plane():
+    # A floor rising 2 cm per metre (the CMU capture floors tilt about that much): one plane
+    # through every footprint, not a staircase of footprint levels 12 mm apart.
+    grade = 0.02
+    motion = _tilted(synthetic_walk(Plan(), ground=0.0, noise_m=0.002, seed=6), grade)
+    ground = detect_contacts(motion).ground
+    assert ground.floor is not None and ground.floor.on_floor.all()
+    x = np.linspace(-1.0, 4.0, 51)
+    xy = np.column_stack([x, np.zeros_like(x)])
+    np.testing.assert_allclose(ground.height_at(xy), CLEARANCE["ball"] + grade * x, atol=0.003)
+    np.testing.assert_allclose(
+        ground.normal_at(xy[:1])[0], np.array([-grade, 0.0, 1.0]) / np.hypot(grade, 1.0), atol=0.003
+    )
+
+
+def test_estimated_ground_keeps_a_raised_foothold_off_the_floor():
+    # One left step lands on a 15 cm block (x in [1.0, 1.5]): the floor plane holds the other
+    # steps, the block keeps its own level (as the 03_0x clips' raised ground).
+    motion = _raised(synthetic_walk(Plan(), ground=0.0, noise_m=0.001, seed=7), 1.0, 1.5, 0.15)
+    ground = detect_contacts(motion).ground
+    assert ground.floor is not None
+    off = ~ground.floor.on_floor
+    np.testing.assert_allclose(ground.levels[off], 0.15 + CLEARANCE["ball"], atol=0.003)
+    assert np.all((ground.xy[off, 0] > 1.0) & (ground.xy[off, 0] < 1.6))
+    np.testing.assert_allclose(
+        ground.height_at(np.array([[1.25, 0.1], [0.0, 0.1], [2.4, 0.1]])),
+        [0.15 + CLEARANCE["ball"], CLEARANCE["ball"], CLEARANCE["ball"]],
+        atol=0.003,
+    )
+
+
+def test_estimated_ground_of_the_bundled_walk_is_its_tilted_floor(walk):
+    # 02_01's footprints rise 8 cm along the 3.8 m walk: the capture floor tilts by about 1
+    # degree against the data's horizontal. One plane holds every footprint within 1 cm.
+    ground = detect_contacts(walk).ground
+    assert ground.floor is not None and ground.floor.on_floor.all()
+    residuals = ground.levels - ground.floor.height_at(ground.xy)
+    assert np.abs(residuals).max() < 0.01
+    rise = ground.floor.height_at(ground.xy).max() - ground.floor.height_at(ground.xy).min()
+    assert 0.05 < rise < 0.1
+
+
 def test_floor_track_finds_a_raised_foothold_visited_once():
     # A point rests at 0, at 0.35 m (one step up, visited once), then at 0 again; it is slow while it
     # settles onto the raised foothold, so that approach belongs to the rest and measures above it.
@@ -155,10 +197,20 @@ def test_given_ground_heights_are_measured_from_it():
 
 def _tilted(motion, grade: float):
     """The synthetic walk with z += grade * x for every joint."""
+    return _lifted(motion, lambda x: grade * x)
+
+
+def _raised(motion, start: float, end: float, height: float):
+    """The synthetic walk with z += height for every joint with x in [start, end]."""
+    return _lifted(motion, lambda x: np.where((x >= start) & (x <= end), height, 0.0))
+
+
+def _lifted(motion, lift):
+    """The synthetic walk with z += lift(x) for every joint."""
     world = point_positions(
         motion, ["LeftFoot", "LeftToeBase", "RightFoot", "RightToeBase", "Hips"]
     )
-    world[..., 2] += grade * world[..., 0]
+    world[..., 2] += lift(world[..., 0])
     local = np.array(motion.joint_translations)
     root = world[:, 4]
     local[:, 0] = root

@@ -1,4 +1,4 @@
-"""Transplanting contact targets onto terrain, the rigid placement, and the smooth root offset."""
+"""Transplanting footprints onto terrain, the rigid placement, and the smooth root offset."""
 
 from __future__ import annotations
 
@@ -11,15 +11,15 @@ from contacts_samples import CLEARANCE, Banked, Plan, bundled, synthetic_walk
 from physedit import terrain
 from physedit.contacts import (
     Placement,
-    constraints_from_contacts,
     detect_contacts,
     gait_cycles,
     place_along_x,
     point_positions,
     root_height_offset,
+    step_footprints,
     transplant,
-    transplant_constraints,
 )
+from physedit.contacts.footprints import EVEN_TOLERANCE_M, MAX_SHIFT_M, SOLE_MARGIN_M, unevenness
 from physedit.contacts.transplant import ROOT_SMOOTHING_S
 from physedit.errors import ParameterError
 from physedit.motion import forward_kinematics, rotations
@@ -37,56 +37,145 @@ def contacts(walk):
     return detect_contacts(walk, ground=0.0)
 
 
-def test_flat_ground_at_zero_reproduces_the_original_targets(walk, contacts):
-    result = transplant(walk, contacts, terrain.flat(0.0), orientation=True)
+def _dip(footprints, point: str, frame: int) -> float:
+    """How far the clip's own foot (its toe tip) is below the floor z = 0 in the step [m]."""
+    step = next(f for f in footprints if point.startswith(f.foot) and f.first <= frame <= f.last)
+    return max(0.0, -float(step.positions[:, 2].min()))
+
+
+@pytest.mark.parametrize("height", [0.0, 0.25])
+def test_flat_ground_reproduces_the_original_targets_at_its_height(walk, contacts, height):
+    result = transplant(walk, contacts, terrain.flat(height), orientation=True)
+    in_clip = step_footprints(walk, contacts)
+    dips = [_dip(in_clip, c.point, c.first) for c in result.constraints]
     assert len(result.constraints) == len(result.source_constraints) > 0
-    for moved, original in zip(result.constraints, result.source_constraints):
+    for moved, original, dip in zip(result.constraints, result.source_constraints, dips):
         assert (moved.point, moved.first, moved.last) == (
             original.point,
             original.first,
             original.last,
         )
-        np.testing.assert_allclose(moved.target, original.target, atol=1e-9)
+        # Where the clip's toe tip dips below the floor, the whole foot is lifted onto it.
+        np.testing.assert_allclose(
+            moved.target, original.target + [0.0, 0.0, height + dip], atol=1e-9
+        )
         if original.orientation_wxyz is not None:
             np.testing.assert_allclose(
                 moved.orientation_wxyz, original.orientation_wxyz, atol=1e-12
             )
-    np.testing.assert_allclose(result.root_offset_m, 0.0, atol=1e-9)
-    np.testing.assert_allclose(result.motion.root_translation, walk.root_translation, atol=1e-9)
+    assert max(dips) < 0.005
+    np.testing.assert_allclose(result.root_offset_m, height, atol=max(dips) + 1e-9)
+    raised = walk.root_translation + [0.0, 0.0, 0.0]
+    raised[:, 2] += result.root_offset_m
+    np.testing.assert_allclose(result.motion.root_translation, raised, atol=1e-9)
 
 
-def test_raised_flat_ground_lifts_targets_and_root_by_its_height(walk, contacts):
-    result = transplant(walk, contacts, terrain.flat(0.25))
-    shift = result.constraints.targets() - result.source_constraints.targets()
-    np.testing.assert_allclose(shift, np.tile([0.0, 0.0, 0.25], (len(shift), 1)), atol=1e-9)
-    np.testing.assert_allclose(result.root_offset_m, 0.25, atol=1e-9)
-
-
-def test_slope_targets_lie_on_the_slope_at_their_clearance(walk, contacts):
+def test_slope_footprints_lie_on_the_slope_turned_with_it(walk, contacts):
     angle = math.radians(10.0)
+    normal = np.array([-math.sin(angle), 0.0, math.cos(angle)])
     result = transplant(walk, contacts, terrain.slope(10.0), place=True, orientation=True)
-    yaw, shift = result.placement.yaw_rad, np.array(result.placement.translation)
-    for moved, original in zip(result.constraints, result.source_constraints):
-        x, y, z = original.target
-        # Placement written out: turn about z by yaw, then shift.
-        expected_xy = [
-            math.cos(yaw) * x - math.sin(yaw) * y + shift[0],
-            math.sin(yaw) * x + math.cos(yaw) * y + shift[1],
-        ]
-        np.testing.assert_allclose(moved.target[:2], expected_xy, atol=1e-9)
-        clearance = z - 0.0  # captured on the floor z = 0
-        assert moved.target[2] - clearance == pytest.approx(
-            math.tan(angle) * moved.target[0], abs=1e-9
+    in_clip = step_footprints(walk, contacts)
+    assert len(result.footprints) == len(in_clip) > 4
+    for before, after in zip(in_clip, result.footprints):
+        placed = result.placement.apply_points(before.positions)
+        # Turned with the slope about the footprint's centre: every point keeps its height above
+        # the ground measured along the ground's normal (captured on z = 0), up to one lift for
+        # the whole foot; the lowest point is exactly at its clearance, vertically.
+        perpendicular = after.positions @ normal  # the slope passes through the origin
+        lift = perpendicular - placed[:, 2]
+        np.testing.assert_allclose(lift, lift[0], atol=1e-9)
+        vertical = after.positions[:, 2] - math.tan(angle) * after.positions[:, 0]
+        assert np.all(vertical >= np.maximum(placed[:, 2], 0.0) - 1e-9)
+        assert np.min(vertical - np.maximum(placed[:, 2], 0.0)) == pytest.approx(0.0, abs=1e-9)
+        # Rigid, and where the clip put the foot (no shift on an even slope).
+        np.testing.assert_allclose(_distances(after.positions), _distances(placed), atol=1e-9)
+        assert after.shift_m == 0.0
+        np.testing.assert_allclose(
+            after.positions[:, :2].mean(axis=0), placed[:, :2].mean(axis=0), atol=0.02
         )
-        if original.orientation_wxyz is not None:
-            # The foot's sole normal (world up seen from the original foot) now follows the slope normal.
+    for c in result.constraints:
+        if c.orientation_wxyz is not None:
+            # The foot's sole normal (world up seen from the original foot) now follows the slope.
+            original = next(
+                o for o in result.source_constraints if (o.point, o.first) == (c.point, c.first)
+            )
             sole_up = rotations.rotate(rotations.conjugate(original.orientation_wxyz), UP)
             np.testing.assert_allclose(
-                rotations.rotate(moved.orientation_wxyz, sole_up),
-                [-math.sin(angle), 0.0, math.cos(angle)],
-                atol=1e-9,
+                rotations.rotate(c.orientation_wxyz, sole_up), normal, atol=1e-9
             )
     assert sum(c.orientation_wxyz is not None for c in result.constraints) >= 4
+
+
+def _distances(points: np.ndarray) -> np.ndarray:
+    return np.linalg.norm(points[:, None] - points[None, :], axis=-1)
+
+
+@pytest.mark.parametrize("name", ["slope", "stairs_up", "rubble"])
+def test_each_step_s_targets_are_one_rigid_foot(walk, name):
+    # Each planted point projected onto the terrain on its own would pull heel and ball apart
+    # (3 mm from the tilted capture floor, 8 mm on a slope, a riser on stairs): no pose meets that.
+    contacts = detect_contacts(walk)  # the estimated (tilted) capture floor
+    ground = terrain.shipped(name)
+    result = transplant(walk, contacts, ground, place=True)
+    in_clip = {(f.foot, f.first): f for f in step_footprints(walk, contacts)}
+    for footprint in result.footprints:
+        shape = in_clip[footprint.foot, footprint.first].positions
+        np.testing.assert_allclose(_distances(footprint.positions), _distances(shape), atol=1e-9)
+        targets = [
+            c
+            for c in result.constraints
+            if c.point.startswith(footprint.foot) and footprint.first <= c.first <= footprint.last
+        ]
+        assert targets
+        for c in targets:
+            np.testing.assert_allclose(c.target, footprint.position(c.point), atol=1e-12)
+        # No point of the foot, the unconstrained toe tip included, is below the terrain.
+        assert np.all(ground.vertical_distance(footprint.positions) >= -1e-9)
+
+
+def test_a_foot_across_a_riser_is_moved_onto_one_tread(walk, contacts):
+    stairs = terrain.shipped("stairs_up")
+    kept = transplant(walk, contacts, stairs, place=True, max_shift_m=0.0)
+    moved = transplant(walk, contacts, stairs, place=True)
+
+    def sole(footprint, shift=0.0):
+        """Unevenness under the footprint's sole line (with its margins), shifted along the foot."""
+        heel = footprint.position(f"{footprint.foot}_heel")[:2]
+        toe = footprint.position(f"{footprint.foot}_toe")[:2]
+        heading = (toe - heel) / np.linalg.norm(toe - heel)
+        ends = np.array([heel - SOLE_MARGIN_M * heading, toe + SOLE_MARGIN_M * heading])
+        return unevenness(stairs, ends[:1] + shift * heading, ends[1:] + shift * heading)[0]
+
+    across = [i for i, f in enumerate(kept.footprints) if sole(f) > EVEN_TOLERANCE_M]
+    assert len(across) >= 3, "the walk should land several feet across a riser"
+    for i in across:
+        # Kept in place, the foot stands on the higher tread with its heel in the air.
+        heel = kept.footprints[i].position(f"{kept.footprints[i].foot}_heel")
+        assert stairs.vertical_distance(heel) > 0.1
+    fixed = 0
+    in_clip = step_footprints(walk, contacts)  # captured on z = 0
+    for i, (before, after) in enumerate(zip(kept.footprints, moved.footprints)):
+        heading = before.positions[-1, :2] - before.positions[0, :2]
+        heading /= np.linalg.norm(heading)
+        step = after.positions[:, :2].mean(axis=0) - before.positions[:, :2].mean(axis=0)
+        np.testing.assert_allclose(step, after.shift_m * heading, atol=1e-9)  # along the foot
+        tried = np.arange(-MAX_SHIFT_M, MAX_SHIFT_M + 1e-9, 0.005)
+        possible = [t for t in tried if sole(before, t) <= EVEN_TOLERANCE_M]
+        if i not in across:
+            assert after.shift_m == 0.0
+        elif possible:
+            # Onto one tread, by the smallest shift that gets it there.
+            assert sole(after) <= EVEN_TOLERANCE_M
+            assert abs(after.shift_m) == pytest.approx(min(abs(t) for t in possible), abs=1e-9)
+            # Standing on the tread at its clearance, not hovering over it.
+            clearance = np.maximum(in_clip[i].positions[:, 2], 0.0)
+            assert np.min(stairs.vertical_distance(after.positions) - clearance) == pytest.approx(
+                0.0, abs=1e-9
+            )
+            fixed += 1
+        else:
+            assert after.shift_m == 0.0  # no tread within reach holds it: it stays on the higher
+    assert fixed >= 2
 
 
 def test_estimated_ground_keeps_each_points_clearance_above_the_sole():
@@ -117,10 +206,11 @@ def test_root_offset_does_not_bob_at_the_step_frequency(walk, contacts):
     placement = place_along_x(walk)
     balls = point_positions(placement.apply(walk), ["left_ball", "right_ball"])
     middle_y = float(np.mean(np.median(balls[..., 1], axis=0)))  # between the two feet's tracks
-    source = constraints_from_contacts(walk, contacts)
-    targets = transplant_constraints(source, Banked(0.05, middle_y), contacts.ground, placement)
-    raw = root_height_offset(source, targets, walk.num_frames, smoothing_s=0.0)
-    smooth = root_height_offset(source, targets, walk.num_frames)
+    result = transplant(walk, contacts, Banked(0.05, middle_y), place=placement)
+    raw = root_height_offset(
+        result.source_constraints, result.constraints, walk.num_frames, smoothing_s=0.0
+    )
+    smooth = result.root_offset_m
     # Bobbing: the change over half a stride (left stance to right stance), away from the clip's ends
     # by two filter widths (the clip starts and ends on the high left foot).
     half = int(np.mean([c.end - c.first for c in gait_cycles(contacts)]) / 2)

@@ -12,8 +12,9 @@ from physedit.contacts.footpoints import (
     find_foot_points,
     point_positions,
 )
+from physedit.contacts.footprints import Footprint, onto_terrain, step_footprints
 from physedit.contacts.gait import GaitCycle, GaitSummary, gait_cycles, summarize
-from physedit.contacts.ground import FootprintGround, PlaneGround
+from physedit.contacts.ground import FloorFit, FootprintGround, PlaneGround, fit_floor
 from physedit.contacts.phases import PHASE_KINDS, ContactPhase, ContactPhases, Step
 from physedit.contacts.placement import Placement, place_along_x
 from physedit.contacts.signals import ContactThresholds
@@ -22,7 +23,6 @@ from physedit.contacts.transplant import (
     constraints_from_contacts,
     root_height_offset,
     transplant,
-    transplant_constraints,
 )
 
 __all__ = [
@@ -35,8 +35,10 @@ __all__ = [
     "ContactPhase",
     "ContactPhases",
     "ContactThresholds",
+    "FloorFit",
     "FootPoint",
     "FootPoints",
+    "Footprint",
     "FootprintGround",
     "GaitCycle",
     "GaitSummary",
@@ -48,13 +50,15 @@ __all__ = [
     "detect_contacts",
     "estimate_ground",
     "find_foot_points",
+    "fit_floor",
     "gait_cycles",
+    "onto_terrain",
     "place_along_x",
     "point_positions",
     "read_constraints",
     "root_height_offset",
+    "step_footprints",
     "summarize",
     "transplant",
-    "transplant_constraints",
     "write_constraints",
 ]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Mapping
+from dataclasses import replace
 
 import numpy as np
 
@@ -14,15 +15,11 @@ from physedit.contacts.footpoints import (
     find_foot_points,
     point_positions,
 )
-from physedit.contacts.ground import FootprintGround, Ground, PlaneGround, as_ground
+from physedit.contacts.ground import FootprintGround, Ground, PlaneGround, as_ground, fit_floor
 from physedit.contacts.phases import ContactPhases, Step, steps_and_phases
-from physedit.contacts.signals import ContactThresholds, point_contacts, smoothed
+from physedit.contacts.signals import ContactThresholds, held_at_rest, point_contacts, smoothed
 from physedit.errors import PhyseditWarning
 from physedit.motion.motion import Motion
-
-#: Percentile of a step's lowest-point heights taken as the ground level under it: low, for the
-#: flat-foot frames, but above the noise of single frames.
-FOOTPRINT_PERCENTILE = 10.0
 
 
 def detect_contacts(
@@ -71,24 +68,41 @@ def detect_contacts(
         speeds_mps=speeds,
         steps=steps,
         phases=phases,
-        ground=given if given is not None else estimate_ground(positions, names, steps),
+        ground=given
+        if given is not None
+        else estimate_ground(positions, speeds, names, contact, steps, thresholds),
         thresholds=thresholds,
     )
 
 
 def estimate_ground(
-    positions: np.ndarray, names: tuple[str, ...], steps: tuple[Step, ...]
+    positions: np.ndarray,
+    speeds: np.ndarray,
+    names: tuple[str, ...],
+    contact: np.ndarray,
+    steps: tuple[Step, ...],
+    thresholds: ContactThresholds,
 ) -> Ground:
-    """The ground under the clip's footprints: per step, the planted level of the foot's lowest point.
+    """The ground under the clip's footprints: a floor plane through the steps that agree on one,
+    and the steps' own levels where they stand off it.
+
+    A step's level is where its ball rests (the median height over the frames the ball is held,
+    ``signals.held_at_rest``), less the foot's ball height above its sole: the median, over the
+    foot's steps, of how far the ball sits above the foot's lowest point (heel, ball or toe tip)
+    while heel and ball are both held. The ball joint is the steadiest point of a planted foot;
+    the toe tip of a skeleton whose toes do not bend dips below the floor at every push-off.
 
     Args:
         positions: Shape (T, P, 3), smoothed foot point positions in [m].
+        speeds: Shape (T, R), smoothed speeds of the REQUIRED_POINT_NAMES points [m/s].
         names: The P point names.
+        contact: Shape (T, R) bool, contacts of the REQUIRED_POINT_NAMES points.
         steps: Detected steps.
+        thresholds: For hold_radius_m.
 
     Returns:
-        A FootprintGround with one footprint per foot point and step; a plane at the lowest foot
-        point (with a warning) when no step was found.
+        A FootprintGround with one footprint per foot point and step (see ground.fit_floor); a plane
+        at the lowest foot point (with a warning) when no step was found.
     """
     if not steps:
         level = float(np.percentile(positions[..., 2].min(axis=1), 1.0))
@@ -98,11 +112,38 @@ def estimate_ground(
             stacklevel=3,
         )
         return PlaneGround(level)
-    xy, levels = [], []
+    balls, heights_above_sole, feet, xy, ball_xy = [], [], [], [], []
     for step in steps:
         columns = [i for i, name in enumerate(names) if name.startswith(step.foot + "_")]
-        during = positions[step.first : step.last + 1, columns]
-        level = np.percentile(during[..., 2].min(axis=1), FOOTPRINT_PERCENTILE)
-        xy.append(np.median(during[..., :2], axis=0))
-        levels.append(np.full(len(columns), level))
-    return FootprintGround(np.concatenate(xy), np.concatenate(levels))
+        held = {}
+        for role in ("heel", "ball"):
+            tracked = REQUIRED_POINT_NAMES.index(f"{step.foot}_{role}")
+            frames = np.flatnonzero(contact[step.first : step.last + 1, tracked]) + step.first
+            point = names.index(f"{step.foot}_{role}")
+            held[role] = (
+                held_at_rest(
+                    positions[:, point], speeds[:, tracked], frames, thresholds.hold_radius_m
+                )[1]
+                if frames.size
+                else frames
+            )
+        ball = names.index(f"{step.foot}_ball")
+        resting = held["ball"] if held["ball"].size else np.arange(step.first, step.last + 1)
+        balls.append(np.median(positions[resting, ball, 2]))
+        flat = np.intersect1d(held["heel"], held["ball"])
+        flat = flat if flat.size else resting
+        lowest = positions[flat][:, columns, 2].min(axis=1)
+        heights_above_sole.append(np.median(positions[flat, ball, 2] - lowest))
+        feet.append(step.foot)
+        xy.append(np.median(positions[resting][:, columns, :2], axis=0))  # (points, 2)
+        ball_xy.append(np.median(positions[resting, ball, :2], axis=0))
+    feet = np.array(feet)
+    balls, heights_above_sole = np.array(balls), np.array(heights_above_sole)
+    levels = balls.copy()
+    for foot in set(feet):
+        levels[feet == foot] -= np.median(heights_above_sole[feet == foot])
+    floor = fit_floor(np.array(ball_xy), levels, feet == "left")
+    per_point = np.array([len(p) for p in xy])
+    if floor is not None:
+        floor = replace(floor, on_floor=np.repeat(floor.on_floor, per_point))
+    return FootprintGround(np.concatenate(xy), np.repeat(levels, per_point), floor)

@@ -27,6 +27,8 @@ class ContactThresholds:
         min_gap_s: Gaps between contacts shorter than this are closed [s].
         rest_percentile: Percentile of a rest's heights taken as its level (see floor_track) [%].
         smoothing_s: Savitzky-Golay window for positions and speeds [s].
+        hold_radius_m: Within a contact, a point is held still while it stays this close to where
+            it rests [m] (see held_at_rest); constraints hold a point only there.
     """
 
     height_on_m: float = 0.02
@@ -37,6 +39,7 @@ class ContactThresholds:
     min_gap_s: float = 0.05
     rest_percentile: float = 10.0
     smoothing_s: float = 0.04
+    hold_radius_m: float = 0.02
 
     def __post_init__(self) -> None:
         for item in fields(self):
@@ -171,6 +174,37 @@ def min_durations(mask: np.ndarray, fps: float, thresholds: ContactThresholds) -
     for column in range(mask.shape[1]):
         out[:, column] = drop_short(close_gaps(mask[:, column], gap), shortest)
     return out
+
+
+def held_at_rest(
+    positions: np.ndarray, speeds: np.ndarray, frames: np.ndarray, radius_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Where a point rests during some of its contact frames, and the stretch it stays there.
+
+    The rest is the median position over the slowest quarter of ``frames``; the point is held over
+    the longest run of consecutive ``frames`` within ``radius_m`` of it. A point that rolls, slides
+    or rises while still in contact (a heel lifting at push-off) leaves the held run.
+
+    Args:
+        positions: Shape (T, 3), the point's positions [m].
+        speeds: Shape (T,), its smoothed speeds [m/s].
+        frames: Shape (N,), sorted contact frames (N >= 1).
+        radius_m: Distance from the rest that still counts as held [m].
+
+    Returns:
+        (rest (3,) [m], held frames (H,), a run of consecutive frames; empty when none is within reach).
+    """
+    frames = np.asarray(frames, dtype=int)
+    slowest = frames[speeds[frames] <= np.percentile(speeds[frames], 25.0)]
+    rest = np.median(positions[slowest], axis=0)
+    near = frames[np.linalg.norm(positions[frames] - rest, axis=-1) <= radius_m]
+    if near.size == 0:
+        return rest, near
+    breaks = np.flatnonzero(np.diff(near) > 1)
+    starts = np.concatenate(([0], breaks + 1))
+    ends = np.concatenate((breaks, [near.size - 1]))
+    longest = int(np.argmax(ends - starts))
+    return rest, near[starts[longest] : ends[longest] + 1]
 
 
 def point_contacts(

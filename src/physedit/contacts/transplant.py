@@ -1,8 +1,9 @@
 """Contact targets moved onto a terrain, and the clip's initial root placement there.
 
-Each planted point keeps its x, y and its clearance above the ground it was captured on:
-z = terrain height + (original z - original ground height). The root follows the terrain under the
-stance feet, low-passed so the body does not bob at the frequency of the bumps.
+Each step's footprint (``footprints``) is moved onto the terrain as one rigid body, keeping its
+clearance above the ground the clip was captured on; the step's planted points take their targets
+from it. The root follows the terrain under the stance feet, low-passed so the body does not bob
+at the frequency of the bumps.
 """
 
 from __future__ import annotations
@@ -13,7 +14,14 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
 from physedit.contacts.constraints import Constraint, ConstraintSet
-from physedit.contacts.footpoints import FEET, FOOT_POINT_NAMES, point_positions
+from physedit.contacts.footpoints import FEET, FOOT_POINT_NAMES
+from physedit.contacts.footprints import (
+    MAX_SHIFT_M,
+    Footprint,
+    onto_terrain,
+    placed,
+    step_footprints,
+)
 from physedit.contacts.ground import Ground
 from physedit.contacts.phases import ContactPhases
 from physedit.contacts.placement import Placement, place_along_x
@@ -38,6 +46,8 @@ class TransplantResult:
         source_constraints: The same constraints with the targets of the original clip.
         placement: The rigid placement applied, or None.
         root_offset_m: Shape (T,), vertical root offset added [m].
+        footprints: The steps' footprints on the terrain (``shift_m`` says which were moved along
+            the foot onto even ground).
     """
 
     motion: Motion
@@ -45,93 +55,53 @@ class TransplantResult:
     source_constraints: ConstraintSet
     placement: Placement | None
     root_offset_m: np.ndarray
+    footprints: tuple[Footprint, ...] = ()
 
 
 def constraints_from_contacts(
-    motion: Motion, contacts: ContactPhases, orientation: bool = False
+    motion: Motion,
+    contacts: ContactPhases,
+    orientation: bool = False,
+    footprints: tuple[Footprint, ...] | None = None,
 ) -> ConstraintSet:
-    """One constraint per contact phase and planted point, at the point's place in the original clip.
+    """One constraint per contact phase and planted point, over the frames the point is held.
 
-    A point's target is the median of its positions over its contact frames in the step, shared by
-    the phases of that step, so the target does not jump from heel-only to flat foot.
+    A planted point is held only while it stays where it rests (within
+    ``contacts.thresholds.hold_radius_m``, see ``footprints.step_footprints``): a heel is held
+    until it lifts at push-off, not over all the frames it is still low and slow. Its target is its
+    place in the step's footprint, shared by the step's phases: the targets of one step are one
+    rigid foot, and they do not jump at the ball strike.
 
     Args:
         motion: The clip the contacts were detected in.
         contacts: Its contacts.
         orientation: Also hold the ankle joint's world orientation (at the middle of the phase)
             during flat-foot phases, on the heel constraint.
+        footprints: The footprints to take the targets from (the clip's, or the same moved onto a
+            terrain); ``step_footprints(motion, contacts)`` when None.
     """
-    names = contacts.point_names
-    positions = point_positions(motion, names, contacts.foot_points)
+    footprints = step_footprints(motion, contacts) if footprints is None else footprints
     orientations = world_poses(motion).orientations_wxyz if orientation else None
     out = []
     for phase in contacts.phases:
-        step = next(s for s in contacts.steps_of(phase.foot) if s.first <= phase.first <= s.last)
-        for point in phase.points:
-            column = names.index(point)
-            planted = (
-                np.flatnonzero(contacts.contact[step.first : step.last + 1, column]) + step.first
-            )
-            target = np.median(positions[planted, column], axis=0)
+        footprint = _footprint_of(footprints, phase.foot, phase.first)
+        for point in phase.points if footprint is not None else ():
+            if point not in footprint.held:
+                continue
+            first = max(phase.first, footprint.held[point][0])
+            last = min(phase.last, footprint.held[point][1])
+            if first > last:
+                continue
             joint = contacts.foot_points[point].joint
             held = None
             if orientations is not None and phase.kind == "flat" and point.endswith("_heel"):
-                held = orientations[(phase.first + phase.last) // 2, motion.skeleton.index(joint)]
-            out.append(Constraint(point, joint, phase.first, phase.last, target, held))
+                held = orientations[(first + last) // 2, motion.skeleton.index(joint)]
+            out.append(Constraint(point, joint, first, last, footprint.position(point), held))
     return ConstraintSet(motion.fps, tuple(out), source=motion.source)
 
 
-def _alignment(from_vectors: np.ndarray, to_vectors: np.ndarray) -> np.ndarray:
-    """The shortest rotations taking unit vectors ``from`` to ``to``, shape (..., 4)."""
-    cross = np.cross(from_vectors, to_vectors)
-    sine = np.linalg.norm(cross, axis=-1, keepdims=True)
-    angle = np.arctan2(sine, np.sum(from_vectors * to_vectors, axis=-1, keepdims=True))
-    return rotations.exp(cross * (angle / np.maximum(sine, 1e-12)))
-
-
-def transplant_constraints(
-    constraints: ConstraintSet,
-    terrain: Ground,
-    source_ground: Ground,
-    placement: Placement | None = None,
-) -> ConstraintSet:
-    """Constraints moved onto ``terrain``.
-
-    Args:
-        constraints: Targets in the original clip.
-        terrain: The terrain to move them onto (height_at / normal_at).
-        source_ground: The ground the clip was captured on (ContactPhases.ground).
-        placement: A rigid placement applied first, or None.
-
-    Returns:
-        Constraints with targets at the placed x, y and z = terrain height + original clearance;
-        orientations turned by the placement and tilted from the source ground's normal to the terrain's.
-    """
-    if len(constraints) == 0:
-        return constraints.with_constraints((), placement)
-    targets = constraints.targets()
-    clearance = targets[:, 2] - source_ground.height_at(targets[:, :2])
-    placed = placement.apply_points(targets) if placement is not None else targets.copy()
-    placed[:, 2] = terrain.height_at(placed[:, :2]) + clearance
-    if not np.all(np.isfinite(placed)):
-        raise ParameterError(
-            "some targets fall outside the terrain; place the clip on it first (place=True)"
-        )
-    out = []
-    for index, c in enumerate(constraints):
-        held = c.orientation_wxyz
-        if held is not None:
-            up = source_ground.normal_at(targets[index, :2])
-            if placement is not None:
-                up, held = placement.apply_vectors(up), placement.apply_orientations(held)
-            held = rotations.multiply(_alignment(up, terrain.normal_at(placed[index, :2])), held)
-        out.append(c.with_target(placed[index], held))
-    combined = placement
-    if constraints.placement is not None:
-        combined = (
-            constraints.placement if placement is None else constraints.placement.then(placement)
-        )
-    return constraints.with_constraints(out, combined)
+def _footprint_of(footprints: tuple[Footprint, ...], foot: str, frame: int) -> Footprint | None:
+    return next((f for f in footprints if f.foot == foot and f.first <= frame <= f.last), None)
 
 
 def root_height_offset(
@@ -148,7 +118,7 @@ def root_height_offset(
 
     Args:
         source: Targets in the original clip.
-        moved: The same constraints after transplant_constraints, in the same order.
+        moved: The same constraints moved onto a terrain, in the same order.
         num_frames: Frames of the clip.
         smoothing_s: Low-pass standard deviation [s]; 0 for none.
 
@@ -190,8 +160,14 @@ def transplant(
     place: bool | Placement = False,
     orientation: bool = False,
     root_smoothing_s: float = ROOT_SMOOTHING_S,
+    max_shift_m: float = MAX_SHIFT_M,
 ) -> TransplantResult:
     """Move a clip's contacts onto a terrain and give the clip its initial root placement there.
+
+    Every step's footprint is moved onto the terrain as a rigid body (``footprints.onto_terrain``:
+    turned with the terrain's normal, shifted along the foot onto even ground where a riser or an
+    edge is under it, at its clearance on the highest ground under it); the step's constraints take
+    their targets from it.
 
     Args:
         motion: The clip.
@@ -199,19 +175,75 @@ def transplant(
         terrain: The terrain (height_at / normal_at), e.g. a physedit.terrain.Terrain.
         place: True to lay the root path along +x through the origin (place_along_x), where the shipped
             terrains have their features; a Placement to use that one; False to keep the clip where it is.
-        orientation: Hold the feet's orientation, tilted to the terrain normal, in flat-foot phases.
+        orientation: Hold the feet's orientation, turned with the terrain normal, in flat-foot phases.
         root_smoothing_s: Low-pass of the vertical root offset [s].
+        max_shift_m: Largest shift of a footprint along the foot onto even ground [m]; 0 for none.
+
+    Raises:
+        ParameterError: A footprint falls outside the terrain.
     """
-    source = constraints_from_contacts(motion, contacts, orientation)
     if isinstance(place, Placement):
         placement = place
     else:
         placement = place_along_x(motion) if place else None
-    placed = placement.apply(motion) if placement is not None else motion
-    targets = transplant_constraints(source, terrain, contacts.ground, placement)
-    offset = root_height_offset(source, targets, motion.num_frames, root_smoothing_s)
-    root = placed.root_translation.copy()
+    in_clip = step_footprints(motion, contacts)
+    source = constraints_from_contacts(motion, contacts, orientation, in_clip)
+    ground = contacts.ground if placement is None else PlacedGround(contacts.ground, placement)
+    moved, turns = [], {}
+    for footprint in in_clip:
+        on_terrain, turn = onto_terrain(
+            placed(footprint, placement) if placement is not None else footprint,
+            terrain,
+            ground,
+            max_shift_m,
+        )
+        moved.append(on_terrain)
+        turns[footprint.foot, footprint.first] = turn
+    moved = tuple(moved)
+    if moved and not np.all(np.isfinite(np.concatenate([f.positions for f in moved]))):
+        raise ParameterError(
+            "some footprints fall outside the terrain; place the clip on it first (place=True)"
+        )
+    targets = []
+    for c in source:
+        footprint = _footprint_of(moved, c.point.split("_", 1)[0], c.first)
+        held = c.orientation_wxyz
+        if held is not None:
+            if placement is not None:
+                held = placement.apply_orientations(held)
+            held = rotations.multiply(turns[footprint.foot, footprint.first], held)
+        targets.append(c.with_target(footprint.position(c.point), held))
+    moved_constraints = source.with_constraints(targets, placement)
+    offset = root_height_offset(source, moved_constraints, motion.num_frames, root_smoothing_s)
+    start = placement.apply(motion) if placement is not None else motion
+    root = start.root_translation.copy()
     root[:, 2] += offset
     return TransplantResult(
-        placed.with_arrays(root_translation=root), targets, source, placement, offset
+        start.with_arrays(root_translation=root),
+        moved_constraints,
+        source,
+        placement,
+        offset,
+        moved,
     )
+
+
+class PlacedGround:
+    """A ground carried along by a placement: queried at placed (x, y), it answers for the ground
+    under the same point of the clip before the placement (heights shifted, normals turned)."""
+
+    def __init__(self, ground: Ground, placement: Placement):
+        self.ground, self.placement = ground, placement
+        self._back = Placement(-placement.yaw_rad)
+
+    def _source_xy(self, xy: np.ndarray) -> np.ndarray:
+        xy = np.asarray(xy, dtype=float)
+        unshifted = xy - np.asarray(self.placement.translation[:2])
+        flat = np.concatenate([unshifted, np.zeros(xy.shape[:-1] + (1,))], axis=-1)
+        return self._back.apply_points(flat)[..., :2]
+
+    def height_at(self, xy: np.ndarray, outside: str = "raise") -> np.ndarray:
+        return self.ground.height_at(self._source_xy(xy)) + self.placement.translation[2]
+
+    def normal_at(self, xy: np.ndarray, outside: str = "raise") -> np.ndarray:
+        return self.placement.apply_vectors(self.ground.normal_at(self._source_xy(xy)))
