@@ -24,7 +24,6 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from physedit.contacts import (
-    FOOT_POINT_NAMES,
     ConstraintSet,
     FootPoints,
     detect_contacts,
@@ -35,11 +34,9 @@ from physedit.contacts import (
 )
 from physedit.editing.displacement import apply_displacement
 from physedit.editing.evaluation import EditEvaluation, evaluate_edit
-from physedit.editing.ik import minimal_rotation
 from physedit.editing.result import EditResult
 from physedit.editing.samples import ConstraintSamples, EditProblem, PointSet
 from physedit.errors import ParameterError
-from physedit.motion import rotations
 from physedit.motion.motion import Motion
 from physedit.motion.skeleton import Skeleton
 
@@ -133,18 +130,20 @@ def prepare(
 ) -> Prepared:
     """The first half of ``edit`` (same arguments): constraints on the terrain, flattened for a solver."""
     foot_points = foot_points or find_foot_points(motion.skeleton)
+    root_offset = np.zeros((motion.num_frames, 3))
     if constraints is None:
-        contacts = detect_contacts(motion, points=foot_points)
-        moved = transplant(motion, contacts, terrain, place=place)
+        moved = transplant(
+            motion, detect_contacts(motion, points=foot_points), terrain, place=place
+        )
         start = moved.placement.apply(motion) if moved.placement else motion
-        constraints = rigid_step_targets(moved.constraints, start, foot_points, terrain)
+        constraints = moved.constraints
+        root_offset[:, 2] = moved.root_offset_m
     else:
         constraints.check_against(motion)
         start = constraints.placement.apply(motion) if constraints.placement else motion
-    root_offset = np.zeros((motion.num_frames, 3))
-    root_offset[:, 2] = root_height_offset(
-        _where_they_were(start, constraints, foot_points), constraints, motion.num_frames
-    )
+        root_offset[:, 2] = root_height_offset(
+            _where_they_were(start, constraints, foot_points), constraints, motion.num_frames
+        )
     problem = EditProblem(
         samples=constraint_samples(motion.skeleton, constraints, foot_points),
         foot_points=foot_point_set(motion.skeleton, foot_points),
@@ -178,68 +177,6 @@ def evaluate_result(
     )
 
 
-def rigid_step_targets(
-    constraints: ConstraintSet,
-    start: Motion,
-    foot_points: FootPoints,
-    terrain,
-) -> ConstraintSet:
-    """Transplanted foot targets made rigid per step, so one foot can meet all of them at once.
-
-    The transplant takes each point's target from its own contact frames (medians) and moves it
-    straight up or down onto the terrain; the distances between the points of one foot then differ
-    from the foot's (by 3 mm on flat ground, 8 mm between heel and ball on a 10 degree slope, a
-    stair rise when heel and ball land on different treads) and no pose meets all of them. Here a
-    step's footprint (the foot's points in one run of overlapping constraints) is instead the foot's
-    own shape at one frame (the middle of the frames all its points are planted), centred where
-    the transplant put the footprint, turned as a rigid body from the vertical to the mean terrain
-    normal under it, and lifted just enough that no constrained point is below its transplanted
-    height and no other point of the foot (the toe tip) is below the terrain: on stairs the whole
-    foot stands on the highest tread under it.
-
-    Args:
-        constraints: Transplanted constraints (targets on the terrain).
-        start: The clip as placed for those constraints (before any root offset).
-        foot_points: The skeleton's foot points.
-        terrain: The terrain (normal_at).
-    """
-    items = list(constraints)
-    targets = np.array([c.target for c in items]).reshape(-1, 3)
-    names = foot_points.names
-    shape = point_positions(start, names, foot_points)  # (T, P, 3)
-    out = targets.copy()
-    for step in _steps(items):
-        points = {items[i].point: i for i in step}  # a point has one target per step
-        rows = np.array(list(points.values()))
-        foot = next(iter(points)).split("_")[0]
-        others = [
-            n for n in foot_points.of_foot(foot) if n not in points
-        ]  # e.g. the unconstrained toe tip
-        first = max(items[i].first for i in rows)
-        last = min(items[i].last for i in rows)
-        if first > last:
-            first, last = min(items[i].first for i in step), max(items[i].last for i in step)
-        frame = (first + last) // 2
-        before = shape[frame, [names.index(p) for p in list(points) + others]]
-        centre = before[: len(rows)].mean(axis=0)
-        turn = minimal_rotation(
-            np.array([0.0, 0.0, 1.0]), terrain.normal_at(targets[rows, :2]).mean(axis=0)
-        )
-        placed = rotations.rotate(turn, before - centre)
-        placed[:, :2] += targets[rows, :2].mean(axis=0)
-        # Lift so no constrained point is below its transplanted height and no other point of the
-        # foot is below the terrain (a toe tip over the next stair's riser).
-        floor = np.concatenate(
-            [targets[rows, 2], terrain.height_at(placed[len(rows) :, :2], outside="nan")]
-        )
-        placed[:, 2] += np.nanmax(floor - placed[:, 2])
-        for point, row in zip(points, placed):
-            out[[i for i in step if items[i].point == point]] = row
-    return constraints.with_constraints(
-        [c.with_target(t, c.orientation_wxyz) for c, t in zip(items, out)]
-    )
-
-
 def _where_they_were(
     start: Motion, constraints: ConstraintSet, foot_points: FootPoints
 ) -> ConstraintSet:
@@ -256,28 +193,6 @@ def _where_they_were(
             for c in items
         ]
     )
-
-
-def _steps(items: list) -> list[list[int]]:
-    """Indices of foot-point constraints grouped into steps: per foot, runs of overlapping or
-    adjacent frame ranges."""
-    steps: list[list[int]] = []
-    by_foot: dict[str, list[int]] = {}
-    for index, c in enumerate(items):
-        if c.point in FOOT_POINT_NAMES:
-            by_foot.setdefault(c.point.split("_")[0], []).append(index)
-    for indices in by_foot.values():
-        indices.sort(key=lambda i: items[i].first)
-        current, reach = [indices[0]], items[indices[0]].last
-        for i in indices[1:]:
-            if items[i].first <= reach + 1:
-                current.append(i)
-                reach = max(reach, items[i].last)
-            else:
-                steps.append(current)
-                current, reach = [i], items[i].last
-        steps.append(current)
-    return steps
 
 
 def foot_point_set(skeleton: Skeleton, foot_points: FootPoints) -> PointSet:
