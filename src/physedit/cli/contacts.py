@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from physedit.cli.common import load_terrain_argument
 from physedit.contacts import (
     ContactPhases,
     FootPoint,
@@ -21,7 +22,6 @@ from physedit.contacts.transplant import constraints_from_contacts
 from physedit.errors import ParameterError
 from physedit.motion import read_bvh
 from physedit.motion.bvh import UNITS
-from physedit.terrain import Terrain, load_terrain, shipped
 
 #: Characters of the timeline: heel only, flat foot, ball only, foot in the air.
 TIMELINE_MARKS = {"heel": "H", "flat": "F", "ball": "B"}
@@ -60,9 +60,8 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=run)
 
 
-def _terrain(spec: str) -> Terrain:
-    """A terrain from a mesh file or a shipped terrain's name."""
-    return load_terrain(spec) if os.path.exists(spec) else shipped(spec)
+#: The old private name; cli/check.py and cli/report.py still import it.
+_terrain = load_terrain_argument
 
 
 def _ground(spec: str):
@@ -72,7 +71,7 @@ def _ground(spec: str):
     try:
         return float(spec)
     except ValueError:
-        return _terrain(spec)
+        return load_terrain_argument(spec)
 
 
 def timeline(contacts: ContactPhases, foot: str, width: int = TIMELINE_WIDTH) -> str:
@@ -147,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
     print(report(contacts, args.clip))
     if args.terrain:
         constraints = transplant(
-            motion, contacts, _terrain(args.terrain), args.place, args.orientation
+            motion, contacts, load_terrain_argument(args.terrain), args.place, args.orientation
         ).constraints
     elif args.place:
         raise ParameterError("--place needs --terrain (the terrain to place the clip on)")

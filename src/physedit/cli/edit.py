@@ -7,7 +7,7 @@ import json
 import os
 
 from physedit import __version__
-from physedit.cli.contacts import _terrain as load_terrain_spec
+from physedit.cli.common import load_terrain_argument
 from physedit.contacts import read_constraints
 from physedit.editing.edit import SOLVERS, edit, evaluate_result
 from physedit.errors import ParameterError
@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
         ):
             raise ParameterError(f"{output} is an input file; write the output to a new file")
     motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis)
-    terrain = load_terrain_spec(args.terrain)
+    terrain = load_terrain_argument(args.terrain)
     constraints = read_constraints(args.constraints) if args.constraints else None
     result = edit(
         motion,
