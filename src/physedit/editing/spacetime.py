@@ -55,6 +55,8 @@ class SQPSettings:
             points on one rigid foot) or slightly inconsistent constraints solvable, in least squares.
         multiplier_shift_m: Bound on delta |lambda| in [m]: how far a multiplier estimate may shift its
             constraint's target in the subproblem (true multipliers of feasible edits stay well below).
+        keep_feasible: Refuse steps that raise the violation above max(tolerance, current violation):
+            from a feasible start the iterates stay feasible and only the objective goes down.
         max_active_set_passes: Most KKT solves per iteration: after each, the clearance pairs that the
             linearised step would push below the surface join the working set and the step is redone.
     """
@@ -66,6 +68,7 @@ class SQPSettings:
     regularization: float = 1e-6
     max_active_set_passes: int = 4
     multiplier_shift_m: float = 5e-4
+    keep_feasible: bool = False
 
     def __post_init__(self) -> None:
         if self.max_iterations < 1:
@@ -114,8 +117,8 @@ def violation(state: Evaluation) -> float:
 
 
 def _step(system: SplineSystem, frames: np.ndarray, rows: np.ndarray, x: np.ndarray, f: np.ndarray,
-          multipliers: np.ndarray, delta: float) -> tuple[np.ndarray, np.ndarray, float]:
-    """Step dx, new multipliers nu and the merit's slope along dx, from the regularised KKT system.
+          multipliers: np.ndarray, delta: float) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+    """Step dx, new multipliers nu, the objective's slope along dx and the rows' change A dx.
 
     Eliminating nu = multipliers + (f + A dx) / delta leaves the symmetric positive definite
     (S + A^T A / delta) dx = -(S x + A^T (multipliers + f / delta)): measured 4x faster to factorise
@@ -127,7 +130,7 @@ def _step(system: SplineSystem, frames: np.ndarray, rows: np.ndarray, x: np.ndar
     factor = spla.splu(normal, permc_spec="COLAMD", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
     dx = factor.solve(-(gradient + system.transpose_times(frames, rows, pull)))
     change = system.times(frames, rows, dx)
-    return dx, pull + change / delta, float(gradient @ dx) + float(pull @ change)
+    return dx, pull + change / delta, float(gradient @ dx), change
 
 
 class _Merit:
@@ -145,6 +148,17 @@ class _Merit:
         self.clearance_multipliers = np.zeros(problem.skip.shape)
         self.clearance_multipliers[frames, points] = clearance_multipliers
         self.multipliers = np.concatenate([equality_multipliers, clearance_multipliers])
+
+    def slope(self, state: Evaluation, objective_slope: float, change: np.ndarray) -> float:
+        """The merit's directional derivative along a step that changes the rows by ``change``.
+
+        Working-set pairs that the inequality form leaves inactive (above the surface) add nothing.
+        """
+        pull = self.multipliers + self.rows(state) / self.delta
+        count = state.equality.size
+        h = state.clearance[self.frames, self.points]
+        pull[count:] *= h + self.delta * self.multipliers[count:] <= 0.0
+        return objective_slope + float(pull @ change)
 
     def rows(self, state: Evaluation) -> np.ndarray:
         """The subproblem's residuals: equalities, and working-set pairs held on the surface."""
@@ -199,7 +213,7 @@ def sqp(problem: SpacetimeProblem, x0: np.ndarray, settings: SQPSettings = SQPSe
             working_frames, working_rows = problem.clearance_rows(state, frames, points)
             merit = _Merit(problem, frames, points, equality_multipliers, clearance_multipliers[frames, points], delta)
             multipliers = merit.multipliers
-            dx, nu, slope = _step(
+            dx, nu, objective_slope, change = _step(
                 problem.system,
                 np.concatenate([equality_frames, working_frames]),
                 np.concatenate([equality_rows, working_rows]),
@@ -212,10 +226,17 @@ def sqp(problem: SpacetimeProblem, x0: np.ndarray, settings: SQPSettings = SQPSe
             if not joining.any():
                 break
             working[pair_frames[joining], pair_points[joining]] = True
-        x, state, alpha = _line_search(problem, merit, x, state, dx, slope)
+        slope = merit.slope(state, objective_slope, change)
+        ceiling = max(settings.tolerance_m, violations[-1]) if settings.keep_feasible else np.inf
+        x, state, alpha = _line_search(problem, merit, x, state, dx, slope, ceiling)
         steps.append(alpha)
-        if alpha == 0.0:  # no decrease along dx: the iterate is as good as this model gets
-            converged = violations[-1] <= settings.tolerance_m
+        if alpha == 0.0:
+            above = working & (state.clearance > 0.0)
+            if above.any():  # pairs held on the surface from above: release them and try again
+                working &= ~above
+                clearance_multipliers[above] = 0.0
+                continue
+            converged = violations[-1] <= settings.tolerance_m  # no decrease along dx: as good as it gets
             stalled = not converged
             break
         last_step = alpha * float(np.abs(dx).max(initial=0.0))
@@ -267,14 +288,17 @@ def _stalled(violations: list[float], objectives: list[float], tolerance: float)
     return violation_stuck and objective_stuck
 
 
-def _line_search(problem: SpacetimeProblem, merit: _Merit, x, state, dx, slope, max_halvings: int = 20):
-    """Backtracking (Armijo) on the merit function; returns the new x, its state and the step length."""
+def _line_search(problem: SpacetimeProblem, merit: _Merit, x, state, dx, slope, ceiling: float, max_halvings: int = 20):
+    """Backtracking (Armijo) on the merit function; returns the new x, its state and the step length.
+
+    A trial whose violation exceeds ``ceiling`` is refused (inf: no such limit).
+    """
     current = merit(x, state)
     alpha = 1.0
     for _ in range(max_halvings):
         trial_x = x + alpha * dx
         trial = problem.evaluate(trial_x)
-        if merit(trial_x, trial) <= current + 1e-4 * alpha * min(slope, 0.0):
+        if merit(trial_x, trial) <= current + 1e-4 * alpha * min(slope, 0.0) and violation(trial) <= ceiling:
             return trial_x, trial, alpha
         alpha *= 0.5
     return x, state, 0.0
@@ -303,8 +327,10 @@ class SpacetimeOptions:
         step_tolerance: Convergence needs the last step to change no control point by more than this,
             in [m] or [rad].
         regularization: The KKT system's -delta I block (constraint compliance); see ``SQPSettings``.
-        start: The first iterate: "spline" (the spline solver's edit, fitted into the curves) or
-            "root" (the transplant's root offset alone).
+        start: The first iterate: "root" (the transplant's root offset alone), "spline" (the spline
+            solver's edit fitted into the curves; steps then keep the violation where it is, so
+            the SQP only lowers the objective), or "auto" ("root", and "spline" when that does not
+            converge; the better of the two by violation is kept).
     """
 
     tolerance_m: float = 1e-4
@@ -317,7 +343,7 @@ class SpacetimeOptions:
     max_iterations: int = 30
     step_tolerance: float = 1e-5
     regularization: float = 1e-6
-    start: str = "root"
+    start: str = "auto"
 
     def __post_init__(self) -> None:
         if self.start not in START_CHOICES:
@@ -340,12 +366,13 @@ class SpacetimeOptions:
             )
         return cls(**options)  # type: ignore[arg-type]
 
-    def settings(self) -> SQPSettings:
+    def settings(self, keep_feasible: bool = False) -> SQPSettings:
         return SQPSettings(
             max_iterations=self.max_iterations,
             tolerance_m=self.tolerance_m,
             step_tolerance=self.step_tolerance,
             regularization=self.regularization,
+            keep_feasible=keep_feasible,
         )
 
     def weights(self, skeleton: Skeleton) -> np.ndarray:
@@ -357,7 +384,7 @@ class SpacetimeOptions:
 
 
 CLEARANCE_CHOICES = ("feet", "body", "none")
-START_CHOICES = ("spline", "root")
+START_CHOICES = ("auto", "root", "spline")
 
 
 def body_points(skeleton: Skeleton) -> PointSet:
@@ -413,8 +440,14 @@ def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> E
         smoothness_s=opts.smoothness_s,
         margin_m=opts.clearance_m,
     )
-    x0 = _start(spacetime, motion, terrain, problem, opts.start)
-    outcome = sqp(spacetime, x0, opts.settings())
+    outcome = sqp(spacetime, _start(spacetime, motion, terrain, problem, "root" if opts.start == "auto" else opts.start),
+                  opts.settings(keep_feasible=opts.start == "spline"))
+    restarted = opts.start == "auto" and not outcome.converged and len(problem.samples) > 0
+    if restarted:
+        first = outcome
+        outcome = sqp(spacetime, _start(spacetime, motion, terrain, problem, "spline"), opts.settings(keep_feasible=True))
+        if outcome.violation_history[-1] > first.violation_history[-1]:
+            outcome = first
     edited = outcome.state.motion
     errors = problem.samples.errors(outcome.state.poses)
     messages = []
@@ -449,6 +482,7 @@ def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> E
             "factorizations": outcome.factorizations,
             "sqp_time_s": outcome.time_s,
             "smoothness_s": opts.smoothness_s,
+            "start": "spline" if restarted or opts.start == "spline" else "root",
         },
         messages=tuple(messages),
     )
