@@ -2,7 +2,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.optimize import least_squares
+from scipy.optimize import NonlinearConstraint, least_squares, minimize
 
 from physedit import read_bvh
 from physedit.editing import ik
@@ -176,6 +176,26 @@ def test_out_of_reach_targets_move_the_root_and_keep_the_knee_bent(walk, left_le
             after.positions[:, leg.ankle] - after.positions[:, leg.hip], axis=1
         )
         assert extension.max() <= r[1] + 1e-6  # never straighter than the clip's own straightest
+
+
+def test_feet_too_far_apart_for_any_vertical_move_move_the_root_towards_both():
+    # Double support, both feet ahead of the hips, the front one low and the other high (a long
+    # stride down a flight of stairs): no root height reaches both, a shift forward does.
+    reach = np.array([0.8, 0.8])
+    hips = np.array([[[0.0, 0.1, 1.0], [0.0, -0.1, 1.0]]])
+    targets = np.array([[[0.7, 0.1, -0.2], [0.6, -0.1, 0.8]]])
+    gap = targets - hips
+    half = np.sqrt(np.maximum(reach**2 - np.sum(gap[..., :2] ** 2, axis=-1), 0.0))
+    assert np.max(gap[..., 2] - half) > np.min(gap[..., 2] + half)  # no vertical move serves both
+    offsets = ik.root_offsets_for_reach(hips, targets, np.ones((1, 2), bool), reach, 0.3 * reach)
+    distances = np.linalg.norm(targets - (hips + offsets[:, None]), axis=-1)
+    assert np.all(distances <= reach + 1e-9)
+    # The shortest such move: scipy's constrained minimiser finds the same.
+    within = NonlinearConstraint(
+        lambda s: np.linalg.norm(gap[0] - s, axis=-1) - reach, -np.inf, 0.0
+    )
+    best = minimize(lambda s: s @ s, np.zeros(3), constraints=[within], method="SLSQP")
+    np.testing.assert_allclose(offsets[0], best.x, atol=2e-4)
 
 
 def test_reachable_targets_leave_the_root_alone(walk, left_leg):

@@ -151,7 +151,10 @@ def root_offsets_for_reach(
     """Smallest root translations (N, 3) that put every active ankle target within its leg's reach.
 
     The root moves vertically first (the smallest |dz| that satisfies every active leg); only a target
-    beyond reach horizontally also moves it sideways, towards that target.
+    beyond reach horizontally also moves it sideways, towards that target. Where no vertical move
+    serves every leg (double support with the feet far apart, one low and one high: a long stride
+    down a flight of stairs), the root takes the smallest move in any direction that does
+    (``_nearest_within_reach``).
 
     Args:
         hips: Shape (N, L, 3), hip joint positions in [m] (they move rigidly with the root).
@@ -183,7 +186,33 @@ def root_offsets_for_reach(
     amount = np.maximum(excess[rows, worst], 0.0)
     direction = _unit(gap[rows, worst, :2])[0]
     offsets[:, :2] = direction * amount[:, None]
+    apart = ~feasible & np.isfinite(low) & np.isfinite(high)
+    if np.any(apart):
+        offsets[apart] = _nearest_within_reach(gap[apart], active[apart], max_reach)
     return offsets
+
+
+def _nearest_within_reach(
+    gaps: np.ndarray, active: np.ndarray, max_reach: np.ndarray, iterations: int = 100
+) -> np.ndarray:
+    """The shortest root moves s (N, 3) with |gap_l - s| <= r_l for every active leg l.
+
+    Dykstra's alternating projections of the origin onto the balls of radius r_l about the gaps
+    (hip to target, shape (N, L, 3)); where the balls do not meet (feet further apart than the legs
+    reach together) it settles between them.
+    """
+    shift = np.zeros(gaps.shape[:1] + (3,))
+    corrections = np.zeros_like(gaps)
+    radius = max_reach * (1.0 - 1e-6)  # strictly inside, so the leg IK is not at its clamp
+    for _ in range(iterations):
+        for leg in range(gaps.shape[1]):
+            moved = shift + corrections[:, leg]
+            offset, distance = _unit(moved - gaps[:, leg])
+            inside = gaps[:, leg] + offset * np.minimum(distance, radius[leg])[:, None]
+            projected = np.where(active[:, leg, None], inside, moved)
+            corrections[:, leg] = moved - projected
+            shift = projected
+    return shift
 
 
 def solve_leg(
