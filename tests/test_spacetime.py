@@ -8,10 +8,10 @@ import pytest
 
 import physedit
 from physedit.contacts import find_foot_points
-from physedit.editing import spacetime
+from physedit.editing import spacetime, spacetime_sqp
 from physedit.editing.edit import constraint_samples, edit, foot_point_set
 from physedit.editing.evaluation import PENETRATION_LIMIT_MM, PLANTED_LIMIT_MM, SLIDE_LIMIT_MM, evaluate_edit
-from physedit.editing.samples import ConstraintSamples, EditProblem, PointSet
+from physedit.editing.samples import ConstraintSamples, PointSet
 from physedit.editing.spacetime_problem import SpacetimeProblem
 from physedit.errors import ParameterError
 from physedit.motion import rotations, world_poses
@@ -70,7 +70,7 @@ def test_root_only_problem_is_the_s_metric_pseudo_inverse(walk):
     target = world_poses(motion).positions[frame, hips] + shift
     samples = _samples(["hips"], [hips], np.zeros(3), [frame], target)
     problem = SpacetimeProblem(motion, samples, knot_spacing=4, smoothness_s=0.0, edited_joints=[])
-    outcome = spacetime.sqp(problem, np.zeros(problem.num_unknowns))
+    outcome = spacetime_sqp.sqp(problem, np.zeros(problem.num_unknowns))
     assert outcome.converged and outcome.iterations <= 3
     expected, _ = _min_norm_curve(problem, frame, shift, [0, 1, 2])
     np.testing.assert_allclose(outcome.x.reshape(problem.spline.num_controls, 3), expected, atol=1e-8)
@@ -97,7 +97,7 @@ def test_one_joint_chain_takes_the_shortest_arc_rotation(walk):
     problem = SpacetimeProblem(
         motion, samples, knot_spacing=3, smoothness_s=0.0, root_weight=1e12, edited_joints=[knee]
     )
-    outcome = spacetime.sqp(problem, np.zeros(problem.num_unknowns), spacetime.SQPSettings(tolerance_m=1e-8))
+    outcome = spacetime_sqp.sqp(problem, np.zeros(problem.num_unknowns), spacetime_sqp.SQPSettings(tolerance_m=1e-8))
     assert outcome.converged
     moved = rotations.rotate(turn, lever)
     axis = np.cross(lever, moved)
