@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from physedit.cli.contacts import _terrain as load_terrain_spec
+from physedit.cli.arguments import add_body_mass_option, add_clip_options
+from physedit.cli.common import load_terrain_argument
 from physedit.errors import ParameterError
 from physedit.motion import read_bvh
-from physedit.motion.bvh import UNITS
-from physedit.physics.anthropometry import DEFAULT_BODY_MASS
 from physedit.physics.catalogue import SPECS, resolve_thresholds
 from physedit.physics.check import check
 from physedit.reports import format_table, write_json, write_junit
@@ -39,18 +38,8 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--junit", metavar="J.xml", help="write JUnit XML, one test case per metric"
     )
-    parser.add_argument(
-        "--body-mass",
-        type=float,
-        default=DEFAULT_BODY_MASS,
-        help="humanoid mass in kg (default 70)",
-    )
-    parser.add_argument(
-        "--unit", choices=sorted(UNITS), help="the clip's length unit (default: detect)"
-    )
-    parser.add_argument(
-        "--up-axis", choices=("y", "z"), default="y", help="the clip's up axis (default y)"
-    )
+    add_body_mass_option(parser)
+    add_clip_options(parser)
     for option, (metric, about) in SHORTCUTS.items():
         parser.add_argument(
             f"--{option.replace('_', '-')}",
@@ -93,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     thresholds = thresholds_from(args)
     resolve_thresholds(thresholds)  # a misspelt metric fails before the clip is read
     motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis)
-    terrain = load_terrain_spec(args.terrain) if args.terrain else None
+    terrain = load_terrain_argument(args.terrain) if args.terrain else None
     report = check(motion, terrain, thresholds=thresholds, body_mass=args.body_mass)
     table = format_table(report)
     print(table.splitlines()[-1] if args.quiet else table)
