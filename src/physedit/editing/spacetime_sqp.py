@@ -118,7 +118,7 @@ def _step(system: SplineSystem, frames: np.ndarray, rows: np.ndarray, x: np.ndar
     pull = multipliers + f / delta
     gradient = system.hessian_times(x)
     normal = system.normal_matrix(frames, rows, 1.0 / delta)
-    factor = spla.splu(normal, permc_spec="COLAMD", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+    factor = spla.splu(normal, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
     dx = factor.solve(-(gradient + system.transpose_times(frames, rows, pull)))
     change = system.times(frames, rows, dx)
     return dx, pull + change / delta, float(gradient @ dx), change
