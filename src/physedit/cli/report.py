@@ -11,10 +11,11 @@ from physedit.cli.check import SHORTCUTS, thresholds_from
 from physedit.cli.contacts import _terrain as load_terrain_spec
 from physedit.cli.edit import solver_options
 from physedit.errors import ParameterError
-from physedit.motion import read_bvh
+from physedit.motion import read_bvh, write_bvh
 from physedit.physics.catalogue import resolve_thresholds
 from physedit.reports.comparison import compare
 from physedit.reports.html import write_report
+from physedit.reports.terminal import format_columns
 
 #: Frames per filmstrip by default.
 DEFAULT_FRAMES = 6
@@ -33,6 +34,7 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
         "--terrain", required=True, help="a shipped terrain's name (e.g. stairs_up) or a mesh file"
     )
     parser.add_argument("-o", "--output", required=True, help="the HTML report to write")
+    parser.add_argument("--bvh", help="also write the edited motion to this BVH file")
     add_solver_options(parser)
     parser.add_argument(
         "--frames",
@@ -68,7 +70,8 @@ def _refuse_inputs(output: str, inputs: list[str]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     started = time.perf_counter()
-    _refuse_inputs(args.output, [args.clip, args.terrain])
+    for output in filter(None, (args.output, args.bvh)):
+        _refuse_inputs(output, [args.clip, args.terrain])
     if args.frames < 0 or min(args.size) < 1:
         raise ParameterError(
             f"--frames must be >= 0 and --size positive, got {args.frames} and {args.size}"
@@ -87,12 +90,20 @@ def run(args: argparse.Namespace) -> int:
     )
     inputs = {"threshold overrides": thresholds or "none (the defaults of docs/metrics.md)"}
     write_report(args.output, comparison, frames=args.frames, size=tuple(args.size), inputs=inputs)
+    if args.bvh:
+        write_bvh(comparison.edited, args.bvh)
+    print(
+        format_columns(
+            {"naive": comparison.naive_check, "edited": comparison.edited_check},
+            f"physedit report, naive vs edited ({args.solver} solver)",
+        )
+    )
     verdicts = {
         name: "PASSED" if report.passed else f"FAILED ({len(report.failed)})"
         for name, report in (("naive", comparison.naive_check), ("edited", comparison.edited_check))
     }
     print(
-        f"{args.output}: {args.clip} on {args.terrain} ({args.solver} solver); "
+        f"wrote {args.output}{' and ' + args.bvh if args.bvh else ''}: {args.clip} on {args.terrain}; "
         f"naive {verdicts['naive']}, edited {verdicts['edited']}; {time.perf_counter() - started:.1f} s"
     )
     return 0

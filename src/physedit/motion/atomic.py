@@ -15,8 +15,10 @@ __all__ = ["open_atomic", "open_temporary"]
 def open_temporary(path: Path) -> tuple[Path, int]:
     """A new, empty file next to ``path`` (same folder, so os.replace is atomic); (its path, an fd).
 
-    Created with mode 0o666 minus the umask, as any new file, not mkstemp's 0o600.
+    Created with mode 0o666 minus the umask, as any new file, not mkstemp's 0o600. A missing output
+    folder is created, as users expect of ``-o out/file``.
     """
+    path.parent.mkdir(parents=True, exist_ok=True)
     for _ in range(100):
         temporary = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
         try:

@@ -4,7 +4,6 @@ The syntax is parsed in bvh_text, read into a Motion in bvh_read, written in bvh
 their detection live in units. Conventions (Euler order, axes, position channels): docs/bvh.md.
 """
 
-from physedit.motion.atomic import open_temporary as _open_temporary  # noqa: F401 (contacts uses it)
 from physedit.motion.bvh_read import read_bvh
 from physedit.motion.bvh_write import write_bvh
 from physedit.motion.units import HUMAN_HEIGHT_RANGE, UNITS, detect_unit
