@@ -280,3 +280,21 @@ def test_report_command_writes_the_file_and_refuses_to_overwrite_inputs(tmp_path
         assert "is an input file" in capsys.readouterr().err
         assert victim.read_bytes() == before
     assert sorted(os.listdir(tmp_path)) == ["bumps.ply", "walk.bvh", "walk.html"]
+
+
+def test_report_command_prints_naive_and_edited_side_by_side_and_writes_the_edit(tmp_path, capsys):
+    # The README's main job: on the step-up plateau the clip merely placed sinks its feet into the step,
+    # and the edit lifts them out; the table must say so, metric by metric.
+    output, edited = tmp_path / "out" / "walk.html", tmp_path / "out" / "walk.bvh"
+    clip = DATA / "02_01-walk.bvh"
+    code = main(["report", str(clip), "--terrain", "plateau", "-o", str(output), "--bvh", str(edited), "--frames", "0"])
+    printed = capsys.readouterr().out
+    assert code == 0 and output.is_file()
+    rows = {line.split()[0]: line.split() for line in printed.splitlines() if line.startswith("    ")}
+    naive_value, naive_verdict, edited_value, edited_verdict = rows["penetration_feet_mean"][-4:]
+    assert naive_verdict == "FAIL" and edited_verdict == "ok"
+    assert float(edited_value) < float(naive_value)
+    assert "naive: FAILED" in printed and "edited: PASSED" in printed
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PhyseditWarning)
+        assert read_bvh(edited).num_frames == read_bvh(clip).num_frames
