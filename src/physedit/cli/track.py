@@ -6,12 +6,11 @@ import argparse
 import os
 import sys
 
+from physedit.cli.arguments import add_body_mass_option, add_clip_options
 from physedit.cli.check import SHORTCUTS, thresholds_from
-from physedit.cli.contacts import _terrain as load_terrain_spec
+from physedit.cli.common import load_terrain_argument
 from physedit.errors import ParameterError
 from physedit.motion import read_bvh, write_bvh
-from physedit.motion.bvh import UNITS
-from physedit.physics.anthropometry import DEFAULT_BODY_MASS
 from physedit.physics.tracking import CONTROLLERS, track
 from physedit.physics.tracking.metrics import resolve_track_thresholds
 from physedit.reports import format_table, write_json, write_junit
@@ -35,9 +34,8 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
     parser.add_argument("-o", "--output", metavar="SIM.bvh", help="write the simulated motion (same skeleton) as BVH")
     parser.add_argument("--json", metavar="M.json", help="write the metrics as JSON")
     parser.add_argument("--junit", metavar="J.xml", help="write JUnit XML, one test case per metric")
-    parser.add_argument("--body-mass", type=float, default=DEFAULT_BODY_MASS, help="humanoid mass in kg (default 70)")
-    parser.add_argument("--unit", choices=sorted(UNITS), help="the clip's length unit (default: detect)")
-    parser.add_argument("--up-axis", choices=("y", "z"), default="y", help="the clip's up axis (default y)")
+    add_body_mass_option(parser)
+    add_clip_options(parser)
     parser.add_argument(
         "--threshold", action="append", default=[], metavar="NAME=VALUE",
         help="set a tracking metric's threshold (VALUE 'none' reports it without gating); repeatable",
@@ -76,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"-o {args.output} is the input clip; write the simulated motion elsewhere")
     resolve_track_thresholds(thresholds)  # a misspelt metric fails before the clip is read
     motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis)
-    terrain = load_terrain_spec(args.terrain) if args.terrain else None
+    terrain = load_terrain_argument(args.terrain) if args.terrain else None
     bar = None if args.quiet else ProgressBar(f"tracking ({args.controller})")
     try:
         result = track(
