@@ -47,9 +47,10 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
 class ProgressBar:
     """A one-line progress bar on stderr, redrawn when the shown percentage changes."""
 
-    def __init__(self, label: str, stream=sys.stderr):  # noqa: ANN001
+    def __init__(self, label: str, stream=None):  # noqa: ANN001
         self.label = label
-        self.stream = stream
+        # Looked up now, not at import: sys.stderr may have been replaced since (tests capture it).
+        self.stream = stream or sys.stderr
         self._shown = -1
 
     def __call__(self, done: int, total: int) -> None:
