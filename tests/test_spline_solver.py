@@ -151,6 +151,46 @@ def test_swing_foot_clears_a_ridge_it_would_clip(clips):
     assert result.report.details["clearance_rounds"] >= 1
 
 
+def test_a_swing_foot_is_lifted_along_a_smooth_envelope(clips):
+    # The clip placed over a 4 cm ridge, before editing: its swing feet pass through the ridge.
+    # The clearance targets lift a free foot at least as much as every frame needs, and the lift
+    # ramps up and down over frames instead of jumping by the ridge's height at its edges.
+    from physedit.terrain import step
+
+    ridge = step(height=0.04, length=0.5)
+    prepared = prepare(clips["02_01-walk"], ridge)
+    problem = prepared.problem
+    poses = world_poses(prepared.baseline())
+    options = spline_solver.SplineOptions()
+    added = spline_solver._clearance_samples(poses, ridge, problem, problem.samples, options)
+    positions = problem.foot_points.positions(poses)
+    names = list(problem.foot_points.names)
+    width = 2 * options.clearance_smoothing_frames + 1
+    checked = 0
+    for foot in ("left", "right"):
+        points = [names.index(f"{foot}_{role}") for role in ("heel", "ball", "toe")]
+        lifts = {}
+        for name, frame, target in zip(added.names, added.frames, added.targets):
+            if name.startswith(foot):
+                lifts.setdefault(frame, {})[name] = (
+                    target[2] - positions[frame, names.index(name), 2]
+                )
+        # The frames the foot is lifted as a whole: every point, by one amount.
+        whole = sorted(
+            f for f, by in lifts.items() if len(by) == 3 and np.ptp(list(by.values())) < 1e-12
+        )
+        frames = np.array(whole)
+        lift = np.array([lifts[f][f"{foot}_heel"] for f in whole])
+        height = ridge.vertical_distance(positions[frames][:, points])
+        below = height < -options.penetration_tolerance_m
+        need = np.where(below, options.clearance_m - height, 0.0)
+        assert np.all(lift[:, None] >= need - 1e-9)
+        consecutive = np.diff(frames) == 1
+        assert np.all(np.abs(np.diff(lift))[consecutive] <= lift.max() / width + 1e-9)
+        checked += consecutive.sum()
+    assert checked > 20 and added.targets[:, 2].max() > 0.0
+
+
 def test_the_report_is_json_and_counts_the_levels(results):
     report = results["02_01-walk", "bumps"].report
     document = json.loads(json.dumps(report.to_dict()))

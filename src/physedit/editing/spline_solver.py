@@ -15,7 +15,8 @@ constrained frames, faded out smoothly over ``blend_frames`` into the frames aro
 foot point is checked against the terrain in every frame; where one is below it, clearance targets
 (the point lifted to ``clearance_m`` above the surface, with a few frames of margin) join the
 constraints and the solved clip is refined again (levels from a quarter second down), until no
-point is below.
+point is below. A swing foot's lift follows a smooth envelope of what its frames need, so it
+clears an edge in an arc rather than tracing the edge's profile.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 import scipy.sparse as sp
+from scipy import ndimage
 
 from physedit.editing.bspline import UniformCubicBSpline
 from physedit.editing.displacement import apply_displacement
@@ -64,6 +66,8 @@ class SplineOptions:
         penetration_tolerance_m: Depth below the terrain that counts as penetration in [m].
         max_clearance_rounds: Rounds of clearance constraints at most.
         clearance_pad_frames: Frames on each side of a penetration that also get clearance targets.
+        clearance_smoothing_frames: Half-width of the envelope a free foot's lift follows in
+            [frames] (a maximum filter, then a moving average: never less than a frame needs).
     """
 
     tolerance_m: float = 1e-3
@@ -79,6 +83,7 @@ class SplineOptions:
     penetration_tolerance_m: float = 5e-4
     max_clearance_rounds: int = 8
     clearance_pad_frames: int = 2
+    clearance_smoothing_frames: int = 3
 
     @classmethod
     def from_kwargs(cls, **options: object) -> SplineOptions:
@@ -94,6 +99,12 @@ class SplineOptions:
             raise ParameterError("tolerance_m and coarsest_spacing_s must be positive")
         if chosen.fit not in ("mba", "lsq"):
             raise ParameterError(f'fit must be "mba" or "lsq", got {chosen.fit!r}')
+        if chosen.clearance_smoothing_frames != int(chosen.clearance_smoothing_frames) or (
+            chosen.clearance_smoothing_frames < 0
+        ):
+            raise ParameterError(
+                f"clearance_smoothing_frames must be a whole number >= 0, got {chosen.clearance_smoothing_frames}"
+            )
         if chosen.finest_spacing_frames is not None and chosen.finest_spacing_frames < 1:
             raise ParameterError(
                 f"finest_spacing_frames must be at least 1, got {chosen.finest_spacing_frames}"
@@ -403,7 +414,8 @@ def _clearance_samples(
 
     Points already constrained at a frame are left to their constraint. The targets of one foot keep
     the foot's shape: a foot with nothing constrained at a frame is lifted straight up as a whole, by
-    what its lowest point needs (all its points get targets); a point whose foot has another point
+    a smooth envelope over time of what its lowest point needs (all its points get targets, also at
+    the frames the envelope spreads to); a point whose foot has another point
     constrained is lifted by turning it about the nearest such point (the toe tip about the planted
     ball), keeping its distance from it.
     """
@@ -430,7 +442,11 @@ def _clearance_samples(
     )  # (T, F): nothing of the foot constrained
     lift = np.where(near, np.maximum(opts.clearance_m - height, 0.0), 0.0)
     foot_lift = np.max(np.where(of_foot[None], lift[:, None, :], 0.0), axis=2)  # (T, F)
-    foot_near = np.any(near[:, None, :] & of_foot[None], axis=2)
+    # A free foot is lifted along a smooth envelope of what its frames need (never less), so a
+    # swing foot clears a tread edge in an arc instead of tracing the edge's profile.
+    smooth = _envelope(np.where(free, foot_lift, 0.0), opts.clearance_smoothing_frames)
+    foot_lift = np.where(free, smooth, foot_lift)
+    foot_near = np.any(near[:, None, :] & of_foot[None], axis=2) | (free & (foot_lift > 0))
     whole = (foot_near & free)[:, foot] & ~taken  # every point of a free foot that needs lifting
     chosen = whole | (near & ~free[:, foot])
     frames, which = np.nonzero(chosen)
@@ -456,6 +472,15 @@ def _clearance_samples(
         np.full((len(frames), 4), np.nan),
         first + np.arange(len(frames)),
     )
+
+
+def _envelope(values: np.ndarray, width: int) -> np.ndarray:
+    """A smooth curve never below ``values`` (T, ...) >= 0: a maximum filter of 2 width + 1 frames,
+    then a moving average of the same width."""
+    if width < 1:
+        return values
+    size = 2 * int(width) + 1
+    return ndimage.uniform_filter1d(ndimage.maximum_filter1d(values, size, axis=0), size, axis=0)
 
 
 def _pivots(foot: np.ndarray, positions: np.ndarray, taken: np.ndarray) -> np.ndarray:
