@@ -83,8 +83,8 @@ def step_footprints(
 
     Each planted point of a step (heel, ball) rests where it is slowest and is held while it stays
     within ``contacts.thresholds.hold_radius_m`` of there; the footprint's shape is the foot at the
-    middle of the frames heel and ball are both held (else of the held frames), moved so its held
-    points' mean is their rest positions' mean.
+    middle of the frames heel and ball are both held (else of the held frames), moved rigidly onto
+    the held points' rests (turned so heel-to-ball runs as between their rests, centred on them).
 
     Args:
         motion: The clip the contacts were found in.
@@ -119,15 +119,34 @@ def step_footprints(
             both = (min(a for a, _ in held.values()), max(b for _, b in held.values()))
         frame = (both[0] + both[1]) // 2
         own = [i for i, name in enumerate(names) if name.startswith(step.foot + "_")]
-        shape = positions[frame, own]
         rows = [names[i] for i in own]
-        shift = np.mean([rests[p] for p in held], axis=0) - np.mean(
-            [shape[rows.index(p)] for p in held], axis=0
-        )
         out.append(
-            Footprint(step.foot, step.first, step.last, frame, tuple(rows), shape + shift, held)
+            Footprint(
+                step.foot,
+                step.first,
+                step.last,
+                frame,
+                tuple(rows),
+                _fitted(
+                    positions[frame, own],
+                    [rows.index(p) for p in held],
+                    np.array(list(rests.values())),
+                ),
+                held,
+            )
         )
     return tuple(out)
+
+
+def _fitted(shape: np.ndarray, rows: list[int], rests: np.ndarray) -> np.ndarray:
+    """The rigid foot ``shape`` (P, 3) moved onto the ``rests`` (R, 3) of its points ``rows``: turned
+    (for two) so the line between them runs as between their rests, then shifted so their mean is
+    the rests' mean."""
+    centre = shape[rows].mean(axis=0)
+    if len(rows) == 2:
+        turn = alignment(_unit(shape[rows[1]] - shape[rows[0]]), _unit(rests[1] - rests[0]))
+        shape = rotations.rotate(turn, shape - centre) + centre
+    return shape + (rests.mean(axis=0) - centre)
 
 
 def placed(footprint: Footprint, placement: Placement) -> Footprint:
