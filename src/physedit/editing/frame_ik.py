@@ -6,7 +6,8 @@ frame with constraints:
 1. each leg's foot pose comes from its constrained points: the foot orientation is the pose's own
    ("keep") or the pose's turned so the sole follows the terrain normal ("terrain"), then turned so the
    line between two constrained points lies along their targets; the ankle target follows; with heel,
-   ball and toe tip all constrained the toe joint bends to put the tip on its target;
+   ball and toe tip all constrained, or the ball and the toe tip alone (a foot up on its toes), the
+   toe joint bends to put the tip on its target;
 2. the root moves (vertically first) just enough for every ankle target to be within reach; the
    shift is spread smoothly over neighbouring frames (a minimum filter, then a moving average, so
    it is never less than a frame needs) instead of jumping when a foot lands or lifts;
@@ -237,10 +238,15 @@ class FrameIK:
         given = np.full(count, -1)
         with_orientation = np.flatnonzero(~np.isnan(samples.orientations_wxyz[rows, 0]))
         given[s[with_orientation]] = with_orientation
-        # Two rigid points, or one and a toe tip (toe kept at its angle), fix the foot's orientation:
-        # the original's (or the original's turned to the terrain) turned so the line between them lies
-        # along their targets. One point alone leaves it free (the pose's own).
-        second = np.where(first_b >= 0, first_b, first_tip)
+        # Two rigid points, or the heel and a toe tip (toe kept at its angle), fix the foot's
+        # orientation: the original's (or the original's turned to the terrain) turned so the line
+        # between them lies along their targets. One point alone leaves it free (the pose's own);
+        # the ball alone with a toe tip bends the toe about the ball (a foot pitching up on its
+        # toes at push-off), below.
+        on_ball = np.zeros(count, dtype=bool)
+        on_ball[first_a >= 0] = on_toe[first_a[first_a >= 0]]
+        pivots_on_ball = on_ball & (first_b < 0) & (first_tip >= 0)
+        second = np.where(first_b >= 0, first_b, np.where(pivots_on_ball, -1, first_tip))
         pair = (first_a >= 0) & (second >= 0) & (given < 0)
         if np.any(pair):
             f = np.flatnonzero(pair)
@@ -259,8 +265,9 @@ class FrameIK:
         np.add.at(sums, s[use], from_points[use])
         counts = np.bincount(s[use], minlength=count)
         out.ankle[out.active] = sums[out.active] / counts[out.active, None]
-        # Heel and ball fix the foot: a toe tip on top of them bends the toe joint.
-        bend = (first_a >= 0) & (first_b >= 0) & (first_tip >= 0)
+        # Heel and ball fix the foot: a toe tip on top of them bends the toe joint; so does a tip
+        # with the ball alone.
+        bend = ((first_a >= 0) & (first_b >= 0) & (first_tip >= 0)) | pivots_on_ball
         if leg.toe is not None and np.any(bend):
             f = np.flatnonzero(bend)
             toe_world = rotations.multiply(out.foot_wxyz[f], toe_q[f])
