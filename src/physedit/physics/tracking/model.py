@@ -124,6 +124,7 @@ def build_tracking_model(
     residual: bool = False,
     timestep: float = DEFAULT_TIMESTEP,
     friction: float | None = None,
+    weld: tuple[str, ...] = (),
 ) -> TrackingModel:
     """The tracking model of ``humanoid`` on ``terrain`` (None: the plane z = 0) for ``motion``.
 
@@ -135,13 +136,14 @@ def build_tracking_model(
         residual: Add the six root-residual motors.
         timestep: Step aimed at [s].
         friction: Ground friction; None keeps the scene's default.
+        weld: Names of further joints to weld in the rest pose (the task-space controller welds the toes).
     """
     if actuators not in _ACTUATOR_KINDS:
         raise ParameterError(f"actuators must be one of {_ACTUATOR_KINDS}, got {actuators!r}")
     steps = frame_steps_for(motion.fps, timestep)
     scene = build_scene(humanoid, terrain) if friction is None else build_scene(humanoid, terrain, friction=friction)
     spec = mujoco.MjSpec.from_string(scene.xml)
-    welded = still_joints(motion)
+    welded = still_joints(motion) + tuple(name for name in weld if name not in still_joints(motion))
     for actuator in list(spec.actuators):
         if actuator.target in welded or actuators == "position":
             spec.delete(actuator)

@@ -35,11 +35,9 @@ import mujoco
 import numpy as np
 
 from physedit.errors import ParameterError
-from physedit.motion import rotations
+from physedit.physics.tracking.joint_feedback import JointFeedback
 from physedit.physics.tracking.model import TrackingModel
 from physedit.physics.tracking.reference import Reference
-
-_BALL = int(mujoco.mjtJoint.mjJNT_BALL)
 
 
 @dataclass(frozen=True)
@@ -84,9 +82,7 @@ class InverseDynamicsServo:
         self.reference = reference
         self.gains = gains
         model = tracking.model
-        balls = [j for j in range(model.njnt) if model.jnt_type[j] == _BALL]
-        self._quat_index = model.jnt_qposadr[balls][:, None] + np.arange(4)  # (B, 4)
-        self._ball_dofs = (model.jnt_dofadr[balls][:, None] + np.arange(3)).ravel()
+        self._feedback = JointFeedback(model)
         if residual and tracking.residual_actuators.size != 6:
             raise ParameterError("residual=True needs a tracking model built with residual=True")
         self.residual = residual
@@ -103,19 +99,11 @@ class InverseDynamicsServo:
 
     def desired_accelerations(self, data: mujoco.MjData, step: int) -> np.ndarray:
         """Shape (nv,): the accelerations that would track the reference from the current state."""
-        ref = self.reference
         gains = self.gains
-        target = ref.qpos[step]
-        error = np.zeros(self.tracking.model.nv)
-        error[:3] = target[:3] - data.qpos[:3]
-        error[3:6] = rotations.log(rotations.multiply(rotations.conjugate(data.qpos[3:7]), target[3:7]))
-        quats = data.qpos[self._quat_index]
-        error[self._ball_dofs] = rotations.log(rotations.multiply(rotations.conjugate(quats), target[self._quat_index])).ravel()
-        rate = ref.qvel[step] - data.qvel
-        w = gains.joint_frequency
-        wanted = ref.qacc[step] + w * w * error + 2.0 * gains.joint_damping_ratio * w * rate
-        wanted[:6] = ref.qacc[step, :6] + gains.root_stiffness * error[:6] + gains.root_damping * rate[:6]
-        return wanted
+        return self._feedback.accelerations(
+            data.qpos, data.qvel, self.reference, step, gains.joint_frequency, gains.root_stiffness,
+            gains.root_damping, gains.joint_damping_ratio,
+        )
 
     def control(self, data: mujoco.MjData, step: int) -> np.ndarray:
         """Set ``data.ctrl`` for reference step ``step`` (call after ``mj_step1``).

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import time
 
+from threadpoolctl import threadpool_limits
+
 from physedit.errors import ParameterError
 from physedit.motion.motion import Motion
 from physedit.physics.anthropometry import DEFAULT_BODY_MASS
@@ -22,10 +24,12 @@ from physedit.physics.tracking.reference import DEFAULT_LOWPASS_HZ, build_refere
 from physedit.physics.tracking.export import simulated_motion
 from physedit.physics.tracking.result import TrackResult
 from physedit.physics.tracking.sampling import SamplerSettings, run_sampler
+from physedit.physics.tracking.foot_reference import build_foot_reference
+from physedit.physics.tracking.qp import QPGains, TaskSpaceController, toe_joints
 from physedit.physics.tracking.servo import InverseDynamicsServo, ServoGains
 from physedit.physics.tracking.simulate import Progress, run_servo
 
-CONTROLLERS = ("servo", "sampling")
+CONTROLLERS = ("qp", "servo", "sampling")
 
 
 def track(
@@ -38,6 +42,7 @@ def track(
     body_mass: float = DEFAULT_BODY_MASS,
     humanoid: Humanoid | None = None,
     gains: ServoGains | None = None,
+    qp_gains: QPGains | None = None,
     sampler: SamplerSettings | None = None,
     thresholds: dict | None = None,
     timestep: float = DEFAULT_TIMESTEP,
@@ -72,12 +77,20 @@ def track(
         raise ParameterError("the residual mode runs with the servo controller")
     started = time.perf_counter()
     humanoid = humanoid or build_humanoid(motion.skeleton, body_mass)
-    actuators = "motor" if controller == "servo" else "position"
-    tracking = build_tracking_model(humanoid, motion, terrain, actuators=actuators, residual=residual, timestep=timestep)
+    actuators = "position" if controller == "sampling" else "motor"
+    # The task-space controller stands on rigid feet: a free toe, light and torque-driven, is unstable under it.
+    weld = toe_joints(humanoid) if controller == "qp" else ()
+    tracking = build_tracking_model(
+        humanoid, motion, terrain, actuators=actuators, residual=residual, timestep=timestep, weld=weld
+    )
     reference = build_reference(motion, tracking, lowpass_hz)
     detector = FallDetector(tracking)
     built = time.perf_counter()
-    if controller == "servo":
+    if controller == "qp":
+        feet = build_foot_reference(tracking, reference, terrain)
+        with threadpool_limits(1):  # BLAS threads only slow the per-step solve of small matrices
+            recording, fall = run_servo(TaskSpaceController(tracking, reference, feet, qp_gains or QPGains()), detector, progress, stop_at_fall)
+    elif controller == "servo":
         servo = InverseDynamicsServo(tracking, reference, gains or ServoGains(), residual)
         recording, fall = run_servo(servo, detector, progress, stop_at_fall)
     else:
