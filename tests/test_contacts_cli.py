@@ -86,3 +86,23 @@ def test_terrain_and_place_write_the_api_s_transplanted_targets(tmp_path):
     np.testing.assert_allclose(
         written.placement.translation, expected.placement.translation, atol=1e-6
     )
+
+
+def test_a_terrain_argument_is_a_mesh_file_or_a_shipped_name(tmp_path):
+    from physedit import terrain
+    from physedit.cli.common import load_terrain_argument
+
+    path = terrain.save_terrain(terrain.slope(5.0), tmp_path / "my slope.ply")
+    from_file = load_terrain_argument(str(path))
+    xy = np.array([[1.0, 0.5], [-2.0, 1.0]])
+    np.testing.assert_allclose(
+        from_file.height_at(xy), np.tan(np.radians(5.0)) * xy[:, 0], atol=1e-6
+    )
+    np.testing.assert_allclose(
+        load_terrain_argument("stairs_up").height_at(xy), terrain.shipped("stairs_up").height_at(xy)
+    )
+    out = tmp_path / "on_file.json"
+    assert main(["contacts", WALK, "--terrain", str(path), "--place", "-o", str(out)]) == 0
+    motion = bundled("02_01-walk.bvh")
+    expected = transplant(motion, detect_contacts(motion), from_file, place=True).constraints
+    np.testing.assert_allclose(read_constraints(out).targets(), expected.targets(), atol=1e-6)
