@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from physedit.cli.arguments import add_clip_options
 from physedit.cli.common import load_terrain_argument
 from physedit.contacts import (
     ContactPhases,
@@ -21,7 +22,6 @@ from physedit.contacts.constraints_json import FORMAT_VERSION
 from physedit.contacts.transplant import constraints_from_contacts
 from physedit.errors import ParameterError
 from physedit.motion import read_bvh
-from physedit.motion.bvh import UNITS
 
 #: Characters of the timeline: heel only, flat foot, ball only, foot in the air.
 TIMELINE_MARKS = {"heel": "H", "flat": "F", "ball": "B"}
@@ -51,12 +51,7 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
         help="also hold the feet's orientation in flat-foot phases",
     )
     parser.add_argument("-o", "--output", help="write the constraints to this JSON file")
-    parser.add_argument(
-        "--unit", choices=sorted(UNITS), help="the file's length unit (default: detect)"
-    )
-    parser.add_argument(
-        "--up-axis", choices=("y", "z"), default="y", help="the file's up axis (default y)"
-    )
+    add_clip_options(parser)
     parser.set_defaults(handler=run)
 
 

@@ -7,13 +7,13 @@ import json
 import os
 
 from physedit import __version__
+from physedit.cli.arguments import add_clip_options, add_solver_options
 from physedit.cli.common import load_terrain_argument
 from physedit.contacts import read_constraints
-from physedit.editing.edit import SOLVERS, edit, evaluate_result
+from physedit.editing.edit import edit, evaluate_result
 from physedit.errors import ParameterError
 from physedit.motion import read_bvh, write_bvh
 from physedit.motion.atomic import open_atomic
-from physedit.motion.bvh import UNITS
 
 #: Version of the JSON layout --report writes.
 REPORT_FORMAT_VERSION = 1
@@ -41,30 +41,13 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
         "--report", help="write the solver's report and the acceptance figures to this JSON file"
     )
     parser.add_argument(
-        "--solver",
-        choices=sorted(SOLVERS),
-        default="spline",
-        help="editing solver (default spline)",
-    )
-    parser.add_argument(
         "--no-place",
         dest="place",
         action="store_false",
         help="keep the clip where it is (default: lay its path along +x through the origin, across the terrain's features)",
     )
-    parser.add_argument(
-        "--option",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="a solver option, e.g. --option foot_orientation=keep (repeatable; values are JSON or plain text)",
-    )
-    parser.add_argument(
-        "--unit", choices=sorted(UNITS), help="the file's length unit (default: detect)"
-    )
-    parser.add_argument(
-        "--up-axis", choices=("y", "z"), default="y", help="the file's up axis (default y)"
-    )
+    add_solver_options(parser)
+    add_clip_options(parser)
     parser.set_defaults(handler=run)
 
 
