@@ -9,7 +9,7 @@ itself). Each clip is cut to its first --max-seconds so that the run stays bound
 Edited walks: each walk (--walks) edited onto each shipped terrain with ``physedit.edit`` (spline
 solver, path laid along +x), then tracked on that terrain's height field.
 
-Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers servo sampling] [--max-seconds 6]
+Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers qp servo sampling] [--max-seconds 6]
      [--terrains] [--skip-flat] [--walks 02_01-walk 07_01-walk 08_01-walk] [--clips NAME ...]
 """
 
@@ -70,7 +70,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mocap", type=Path, default=MOCAP, help="folder of the shared clips")
     parser.add_argument("--clips", nargs="*", help="clip names (without .bvh); default all")
-    parser.add_argument("--controllers", nargs="+", default=["servo", "sampling"], choices=["servo", "sampling"])
+    parser.add_argument("--controllers", nargs="+", default=["servo", "sampling"], choices=["qp", "servo", "sampling"])
     parser.add_argument("--max-seconds", type=float, default=6.0, help="track at most this much of each clip [s]")
     parser.add_argument("--terrains", action="store_true", help="also track edited walks on the shipped terrains")
     parser.add_argument("--skip-flat", action="store_true", help="skip the shared clips on flat ground")
