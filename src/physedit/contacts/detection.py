@@ -15,9 +15,10 @@ from physedit.contacts.footpoints import (
     find_foot_points,
     point_positions,
 )
+from physedit.contacts.footprints import held_points
 from physedit.contacts.ground import FootprintGround, Ground, PlaneGround, as_ground, fit_floor
 from physedit.contacts.phases import ContactPhases, Step, steps_and_phases
-from physedit.contacts.signals import ContactThresholds, held_at_rest, point_contacts, smoothed
+from physedit.contacts.signals import ContactThresholds, point_contacts, smoothed
 from physedit.errors import PhyseditWarning
 from physedit.motion.motion import Motion
 
@@ -115,22 +116,20 @@ def estimate_ground(
     balls, heights_above_sole, feet, xy, ball_xy = [], [], [], [], []
     for step in steps:
         columns = [i for i, name in enumerate(names) if name.startswith(step.foot + "_")]
-        held = {}
-        for role in ("heel", "ball"):
-            tracked = REQUIRED_POINT_NAMES.index(f"{step.foot}_{role}")
-            frames = np.flatnonzero(contact[step.first : step.last + 1, tracked]) + step.first
-            point = names.index(f"{step.foot}_{role}")
-            held[role] = (
-                held_at_rest(
-                    positions[:, point], speeds[:, tracked], frames, thresholds.hold_radius_m
-                )[1]
-                if frames.size
-                else frames
-            )
+        points = held_points(
+            step,
+            positions,
+            names,
+            contact,
+            speeds,
+            REQUIRED_POINT_NAMES,
+            thresholds.hold_radius_m,
+        )
+        held = {point: run for point, (_, run) in points.items()}
         ball = names.index(f"{step.foot}_ball")
-        resting = held["ball"] if held["ball"].size else np.arange(step.first, step.last + 1)
+        resting = held.get(f"{step.foot}_ball", np.arange(step.first, step.last + 1))
         balls.append(np.median(positions[resting, ball, 2]))
-        flat = np.intersect1d(held["heel"], held["ball"])
+        flat = np.intersect1d(held.get(f"{step.foot}_heel", []), held.get(f"{step.foot}_ball", []))
         flat = flat if flat.size else resting
         lowest = positions[flat][:, columns, 2].min(axis=1)
         heights_above_sole.append(np.median(positions[flat, ball, 2] - lowest))

@@ -27,7 +27,7 @@ import numpy as np
 
 from physedit.contacts.footpoints import point_positions
 from physedit.contacts.ground import Ground
-from physedit.contacts.phases import ContactPhases
+from physedit.contacts.phases import ContactPhases, Step
 from physedit.contacts.placement import Placement
 from physedit.contacts.signals import held_at_rest
 from physedit.motion import rotations
@@ -76,65 +76,84 @@ class Footprint:
         return self.positions[self.names.index(name)]
 
 
-def step_footprints(
-    motion: Motion, contacts: ContactPhases, positions: np.ndarray | None = None
-) -> tuple[Footprint, ...]:
+def held_points(
+    step: Step,
+    positions: np.ndarray,
+    names: tuple[str, ...],
+    contact: np.ndarray,
+    speeds: np.ndarray,
+    tracked: tuple[str, ...],
+    radius_m: float,
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The step's held points (heel, ball): for each, where it rests and the frames it is held.
+
+    Args:
+        step: The step.
+        positions: Shape (T, P, 3), positions of the points ``names`` [m].
+        names: The P point names.
+        contact: Shape (T, R) bool, contacts of the points ``tracked``.
+        speeds: Shape (T, R), their smoothed speeds [m/s].
+        tracked: The R tracked point names.
+        radius_m: Distance from the rest that still counts as held [m] (signals.held_at_rest).
+
+    Returns:
+        By point name, (rest (3,) [m], held frames (H,) consecutive); points never held are left out.
+    """
+    out = {}
+    for point in (f"{step.foot}_heel", f"{step.foot}_ball"):
+        column = tracked.index(point)
+        frames = np.flatnonzero(contact[step.first : step.last + 1, column]) + step.first
+        if frames.size == 0:
+            continue
+        rest, run = held_at_rest(
+            positions[:, names.index(point)], speeds[:, column], frames, radius_m
+        )
+        if run.size:
+            out[point] = (rest, run)
+    return out
+
+
+def step_footprints(motion: Motion, contacts: ContactPhases) -> tuple[Footprint, ...]:
     """The footprint of every step with a held point, in the clip.
 
     Each planted point of a step (heel, ball) rests where it is slowest and is held while it stays
-    within ``contacts.thresholds.hold_radius_m`` of there; the footprint's shape is the foot at the
-    middle of the frames heel and ball are both held (else of the held frames), moved rigidly onto
-    the held points' rests (turned so heel-to-ball runs as between their rests, centred on them).
+    within ``contacts.thresholds.hold_radius_m`` of there (held_points); the footprint's shape is
+    the foot at the middle of the frames heel and ball are both held (else of the held frames),
+    moved rigidly onto the held points' rests (turned so heel-to-ball runs as between their rests,
+    centred on them).
 
     Args:
         motion: The clip the contacts were found in.
         contacts: Its contacts.
-        positions: Shape (T, P, 3), ``point_positions`` of ``contacts.foot_points.names`` in the
-            clip, if already at hand.
     """
     names = contacts.foot_points.names
-    if positions is None:
-        positions = point_positions(motion, names, contacts.foot_points)
-    radius = contacts.thresholds.hold_radius_m
+    positions = point_positions(motion, names, contacts.foot_points)
     out = []
     for step in contacts.steps:
-        rests, held = {}, {}
-        for point in (f"{step.foot}_heel", f"{step.foot}_ball"):
-            column = contacts.column(point)
-            frames = np.flatnonzero(contacts.contact[step.first : step.last + 1, column])
-            if frames.size == 0:
-                continue
-            rest, run = held_at_rest(
-                positions[:, names.index(point)],
-                contacts.speeds_mps[:, column],
-                frames + step.first,
-                radius,
-            )
-            if run.size:
-                rests[point], held[point] = rest, (int(run[0]), int(run[-1]))
-        if not held:
+        points = held_points(
+            step,
+            positions,
+            names,
+            contacts.contact,
+            contacts.speeds_mps,
+            contacts.point_names,
+            contacts.thresholds.hold_radius_m,
+        )
+        if not points:
             continue
+        held = {p: (int(run[0]), int(run[-1])) for p, (_, run) in points.items()}
         both = (max(a for a, _ in held.values()), min(b for _, b in held.values()))
         if both[0] > both[1]:
             both = (min(a for a, _ in held.values()), max(b for _, b in held.values()))
         frame = (both[0] + both[1]) // 2
         own = [i for i, name in enumerate(names) if name.startswith(step.foot + "_")]
-        rows = [names[i] for i in own]
-        out.append(
-            Footprint(
-                step.foot,
-                step.first,
-                step.last,
-                frame,
-                tuple(rows),
-                _fitted(
-                    positions[frame, own],
-                    [rows.index(p) for p in held],
-                    np.array(list(rests.values())),
-                ),
-                held,
-            )
+        rows = tuple(names[i] for i in own)
+        shape = _fitted(
+            positions[frame, own],
+            [rows.index(p) for p in points],
+            np.array([rest for rest, _ in points.values()]),
         )
+        out.append(Footprint(step.foot, step.first, step.last, frame, rows, shape, held))
     return tuple(out)
 
 
