@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 import sys
 from pathlib import Path
@@ -14,7 +15,7 @@ from physics_samples import generic_skeleton, walk, walk_humanoid
 from physedit.contacts import find_foot_points
 from physedit.errors import ParameterError
 from physedit.motion import Skeleton
-from physedit.physics import build_humanoid, segment_masses, segment_skeleton
+from physedit.physics import build_humanoid, segment_masses, segment_skeleton, shared_humanoid
 from physedit.physics.anthropometry import capsule_radius, segment_table
 from physedit.physics.segmentation import rest_positions
 
@@ -147,3 +148,14 @@ def test_saved_cmu_model_is_what_the_command_makes(tmp_path):
     for name in ("cmu_humanoid.xml", "cmu_scene.xml"):
         assert (tmp_path / name).read_text() == (ROOT / "models" / name).read_text()
         mujoco.MjModel.from_xml_path(str(ROOT / "models" / name))
+
+
+def test_shared_humanoid_is_built_once_per_skeleton_content_and_mass():
+    first = shared_humanoid(walk().skeleton)
+    copy = dataclasses.replace(walk().skeleton, offsets=walk().skeleton.offsets.copy())
+    assert copy is not walk().skeleton and shared_humanoid(copy) is first
+    moved = dataclasses.replace(walk().skeleton, offsets=walk().skeleton.offsets * 1.01)
+    assert shared_humanoid(moved) is not first
+    heavier = shared_humanoid(walk().skeleton, 90.0)
+    assert heavier is not first and heavier.body_mass == 90.0
+    assert np.allclose(first.model.body_mass, build_humanoid(walk().skeleton).model.body_mass)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.spatial import ConvexHull
 from physics_samples import GRAVITY, rest_pose, walk, walk_humanoid
 
 from physedit.motion import world_poses
@@ -130,3 +131,18 @@ def test_gmd_skating_ratio(speed, height, expected):
     # 2 s at 20 fps: 40 frame pairs. The 5-frame average is zero-padded: at 0.7 m/s the first and
     # the last pair average 3/5 * 0.7 = 0.42 m/s, under the 0.5 m/s, so 38 of 40 pairs skate.
     assert ratio == pytest.approx(expected, abs=1e-9)
+
+
+def test_gift_wrapped_hulls_are_scipys_convex_hulls():
+    rng = np.random.default_rng(7)
+    points = rng.normal(0.0, 0.2, (200, 12, 2))
+    active = rng.random((200, 12)) < 0.7
+    active[:, :3] = True  # at least three points, almost surely not collinear
+    vertices, count = balance.convex_hulls(points, active)
+    for frame in range(len(points)):
+        indices = np.flatnonzero(active[frame])
+        expected = indices[ConvexHull(points[frame, indices]).vertices]  # counter-clockwise
+        ours = vertices[frame, : count[frame]]
+        shift = int(np.flatnonzero(ours == expected[0])[0])
+        assert np.array_equal(np.roll(ours, -shift), expected)
+        assert np.all(vertices[frame, count[frame] :] == ours[0])  # closed, then repeated

@@ -5,7 +5,7 @@ from physedit.physics.catalogue import CATALOGUE, DEFAULT_THRESHOLDS, MetricSpec
 from physedit.physics.check import CheckReport, check
 from physedit.physics.dynamics import Dynamics, inverse_dynamics
 from physedit.physics.feet import Foot, SoleBox
-from physedit.physics.humanoid import Humanoid, build_humanoid
+from physedit.physics.humanoid import Humanoid, build_humanoid, shared_humanoid
 from physedit.physics.replay import Replay, motion_to_qpos, mujoco_body_positions, replay
 from physedit.physics.scene import Scene, build_scene
 from physedit.physics.segmentation import Limb, Segmentation, segment_skeleton
@@ -34,4 +34,5 @@ __all__ = [
     "segment_masses",
     "segment_skeleton",
     "segment_table",
+    "shared_humanoid",
 ]

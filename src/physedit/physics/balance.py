@@ -18,10 +18,59 @@ from __future__ import annotations
 
 import numpy as np
 
+#: Turning angles closer than this [rad] count as equal (of collinear hull candidates, the farthest).
+ANGLE_TOLERANCE = 1e-9
+
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """z component of the cross product of 2D vectors (..., 2)."""
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def convex_hulls(xy: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per frame, the convex hull of the active points, counter-clockwise, by gift wrapping.
+
+    Vectorised over frames: from the lowest-left point, each step takes the point the walk reaches
+    with the smallest left turn (of collinear ones the farthest, so the hull has no straight-angle
+    vertices), until it is back at the start. A frame of K points needs at most K steps.
+
+    Args:
+        xy: Shape (T, K, 2), the points [m].
+        active: Shape (T, K) bool, which points count; every frame needs at least one.
+
+    Returns:
+        vertices: Shape (T, H + 1), point indices along each hull, repeating the first vertex from
+            the end of the hull on (H <= K).
+        count: Shape (T,), the number of distinct hull vertices (1 for one point, 2 for collinear
+            points).
+    """
+    frames, points = active.shape
+    x = np.where(active, xy[..., 0], np.inf)
+    y = np.where(active, xy[..., 1], np.inf)
+    start = np.lexsort((y, x), axis=1)[:, 0]
+    vertices = np.repeat(start[:, None], points + 1, axis=1)
+    count = np.ones(frames, dtype=int)
+    # Frames whose hull is still open, where their walk stands and which way it heads (down at
+    # the start, so every other point turns left).
+    rows = np.flatnonzero(active.sum(axis=1) > 1)
+    current = start[rows]
+    heading = np.tile([0.0, -1.0], (rows.size, 1))
+    for step in range(1, points + 1):
+        if rows.size == 0:
+            break
+        offsets = xy[rows] - xy[rows, current][:, None, :]  # (n, K, 2)
+        length = np.hypot(offsets[..., 0], offsets[..., 1])
+        ahead = heading[:, None, :]
+        turn = np.arctan2(_cross(ahead, offsets), np.sum(ahead * offsets, axis=-1))
+        turn = np.where(active[rows] & (length > 0), np.mod(turn, 2 * np.pi), np.inf)
+        least = turn.min(axis=1, keepdims=True)
+        following = np.argmax(np.where(turn <= least + ANGLE_TOLERANCE, length, -1.0), axis=1)
+        going_on = np.isfinite(least[:, 0]) & (following != start[rows])
+        vertices[rows[going_on], step] = following[going_on]
+        count[rows[going_on]] += 1
+        heading = (xy[rows, following] - xy[rows, current])[going_on]
+        rows, current = rows[going_on], following[going_on]
+    return vertices[:, : count.max() + 1], count
 
 
 def support_margins(points: np.ndarray, active: np.ndarray, queries: np.ndarray) -> np.ndarray:
@@ -29,9 +78,7 @@ def support_margins(points: np.ndarray, active: np.ndarray, queries: np.ndarray)
 
     The polygon is the convex hull of the active points seen from above. Positive inside (distance
     to the nearest hull edge), negative outside (minus the distance to the hull); a hull of one
-    point or of collinear points has no inside. Vectorised over frames without building hulls: a
-    pair of points is a hull edge when every other point lies on one side of it, and outside the
-    hull the nearest point of any segment between two points is on the hull.
+    point or of collinear points has no inside.
 
     Args:
         points: Shape (T, K, 3), support points [m] (x, y used).
@@ -42,38 +89,26 @@ def support_margins(points: np.ndarray, active: np.ndarray, queries: np.ndarray)
         Shape (T,), or (Q, T) for several queries.
     """
     xy = points[..., :2]
-    first, second = np.triu_indices(points.shape[1], k=1)
-    a, b = xy[:, first], xy[:, second]  # (T, M, 2)
-    pair = active[:, first] & active[:, second]
-    edge = b - a
-    length2 = np.sum(edge * edge, axis=-1)
-
-    # Which pairs are hull edges, and on which side the polygon lies: independent of the queries.
-    sides = _cross(edge[:, :, None, :], xy[:, None, :, :] - a[:, :, None, :])  # (T, M, K)
-    sides = np.where(active[:, None, :], sides, 0.0)
-    tolerance = 1e-12 * np.maximum(length2, 1e-12)[..., None]
-    left = np.all(sides >= -tolerance, axis=2)
-    right = np.all(sides <= tolerance, axis=2)
-    hull_edge = pair & (left | right) & (length2 > 0)
-    spread = np.abs(sides).max(axis=2)  # 0 when all points lie on the pair's line
-    flat = ~np.any(hull_edge & (spread > 1e-9), axis=1)  # collinear or single points: no inside
-    supported = active.any(axis=1)
-
+    vertices, count = convex_hulls(xy, active)
+    corners = xy[np.arange(len(xy))[:, None], vertices]  # (T, H + 1, 2)
+    starts, edges = corners[:, :-1], np.diff(corners, axis=1)  # (T, H, 2)
+    length = np.hypot(edges[..., 0], edges[..., 1])
+    real = length > 0
+    has_inside = count >= 3
+    unsupported = ~active.any(axis=1)
     single = queries.ndim == 2
     out = []
     for query in queries[None] if single else queries:
-        q = query[:, None, :2]
+        offsets = query[:, None, :2] - starts
         with np.errstate(invalid="ignore", divide="ignore"):
-            t = np.clip(np.sum((q - a) * edge, axis=-1) / length2, 0.0, 1.0)
-        t = np.where(length2 > 0, t, 0.0)
-        to_segment = np.linalg.norm(q - (a + t[..., None] * edge), axis=-1)  # (T, M)
-        to_point = np.where(active, np.linalg.norm(xy - q, axis=-1), np.inf).min(axis=1)
-        outside = np.minimum(np.where(pair, to_segment, np.inf).min(axis=1), to_point)
-        side_of_q = _cross(edge, q - a)
-        facing = np.where(left & ~right, side_of_q >= 0, side_of_q <= 0)
-        inside = ~flat & np.all(~hull_edge | facing, axis=1)
-        margin = np.where(inside, np.where(hull_edge, to_segment, np.inf).min(axis=1), -outside)
-        margin[~supported | ~np.all(np.isfinite(query), axis=1)] = np.nan
+            along = np.clip(np.sum(offsets * edges, axis=-1) / length**2, 0.0, 1.0)
+            along = np.where(real, along, 0.0)
+            side = np.where(real, _cross(edges, offsets) / length, np.inf)  # > 0: the inner side
+        nearest = offsets - along[..., None] * edges
+        to_hull = np.hypot(nearest[..., 0], nearest[..., 1]).min(axis=1)
+        inside = has_inside & np.all(side >= 0, axis=1)
+        margin = np.where(inside, side.min(axis=1), -to_hull)
+        margin[unsupported | ~np.all(np.isfinite(query), axis=1)] = np.nan
         out.append(margin)
     return out[0] if single else np.stack(out)
 

@@ -17,7 +17,7 @@ from physedit.physics.anthropometry import DEFAULT_BODY_MASS, GRAVITY
 from physedit.physics.catalogue import SPECS, resolve_thresholds
 from physedit.physics.dynamics import inverse_dynamics
 from physedit.physics.ground import resolve_ground, surface_distance, surface_query
-from physedit.physics.humanoid import Humanoid, build_humanoid
+from physedit.physics.humanoid import Humanoid, shared_humanoid
 from physedit.physics.probes import body_points, geom_probes
 from physedit.physics.replay import replay
 from physedit.reports.metric import Metric
@@ -297,7 +297,7 @@ def check(
         terrain: A ``physedit.terrain.Terrain``, a ground height [m], or None for the plane z = 0.
         thresholds: Overrides of the default thresholds, metric name -> value (None: report only).
         body_mass: Mass of the humanoid [kg] when ``humanoid`` is not given.
-        humanoid: A humanoid built for the motion's skeleton (built here when None).
+        humanoid: A humanoid built for the motion's skeleton (when None, ``shared_humanoid``'s).
         lowpass_hz: Cut-off of the filter on velocities and accelerations for the dynamics [Hz];
             None for raw finite differences.
         support_distance: Largest height above the surface at which a sole point of a foot in a
@@ -314,7 +314,7 @@ def check(
             f"support_distance and friction must be >= 0, got {support_distance} and {friction}"
         )
     ground = resolve_ground(terrain)
-    humanoid = humanoid or build_humanoid(motion.skeleton, body_mass)
+    humanoid = humanoid or shared_humanoid(motion.skeleton, body_mass)
     if motion.num_frames < 3:
         raise ParameterError(
             f"the check needs at least 3 frames, the motion has {motion.num_frames}"

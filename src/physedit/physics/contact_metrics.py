@@ -70,20 +70,33 @@ class PhaseSlip:
 def _plane_directions(normal: np.ndarray) -> np.ndarray:
     """Shape (3, 36): unit directions 5 degrees apart in the plane with unit ``normal``."""
     helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    first = np.cross(normal, helper)
+    first = helper - np.dot(helper, normal) * normal
     first /= np.linalg.norm(first)
-    angles = np.radians(np.arange(0.0, 180.0, 5.0))
-    return np.outer(first, np.cos(angles)) + np.outer(np.cross(normal, first), np.sin(angles))
-
-
-def _extent_in_windows(spread: np.ndarray, window: int) -> float:
-    """Largest extent [m] within ``window`` frames of a track given by its spreads (n, 36) along
-    directions 5 degrees apart (one lies within 2.5 degrees of the true one: within 0.1 %)."""
-    if len(spread) <= window:
-        return float(np.ptp(spread, axis=0).max())
-    return float(
-        (maximum_filter1d(spread, window, axis=0) - minimum_filter1d(spread, window, axis=0)).max()
+    second = np.array(
+        [
+            normal[1] * first[2] - normal[2] * first[1],
+            normal[2] * first[0] - normal[0] * first[2],
+            normal[0] * first[1] - normal[1] * first[0],
+        ]
     )
+    return np.outer(first, _COSINES) + np.outer(second, _SINES)
+
+
+_COSINES = np.cos(np.radians(np.arange(0.0, 180.0, 5.0)))
+_SINES = np.sin(np.radians(np.arange(0.0, 180.0, 5.0)))
+
+
+def _extent_in_windows(spread: np.ndarray, window: int) -> np.ndarray:
+    """Largest extent [m] within ``window`` frames of tracks given by their spreads (n, ..., 36)
+    along directions 5 degrees apart (one lies within 2.5 degrees of the true one: within 0.1 %).
+
+    Returns:
+        Shape (...,), one extent per track.
+    """
+    if len(spread) <= window:
+        return np.ptp(spread, axis=0).max(axis=-1)
+    widest = maximum_filter1d(spread, window, axis=0) - minimum_filter1d(spread, window, axis=0)
+    return widest.max(axis=0).max(axis=-1)
 
 
 def phase_slip(
@@ -120,33 +133,34 @@ def phase_slip(
     tracks = tangential(points - points[:1], normal)  # (n, K, 3)
     spreads = tracks @ _plane_directions(normal)  # (n, K, 36)
     touching = heights <= np.percentile(heights, 10, axis=0) + touch_m
-    best = PhaseSlip(np.inf, np.zeros(0, dtype=int), np.zeros(0))
-    for k in range(points.shape[1]):
-        spans = runs(touching[:, k])
-        distance = max(
-            (_extent_in_windows(spreads[first : last + 1, k], window) for first, last in spans),
+    # Candidates touching throughout have one track each, measured together; the others per touch.
+    whole = touching.all(axis=0)
+    distances = np.zeros(points.shape[1])
+    distances[whole] = _extent_in_windows(spreads[:, whole], window)
+    for k in np.flatnonzero(~whole):
+        distances[k] = max(
+            (
+                float(_extent_in_windows(spreads[first : last + 1, k], window))
+                for first, last in runs(touching[:, k])
+            ),
             default=0.0,
         )
-        if distance >= best.distance_m:
-            continue
-        frames = [
-            np.arange(first, last + 1 - span) for first, last in spans if last - first >= span
-        ]
-        speeds = [
-            np.linalg.norm(
-                tracks[first + span : last + 1, k] - tracks[first : last + 1 - span, k], axis=1
-            )
-            * fps
-            / span
-            for first, last in spans
-            if last - first >= span
-        ]
-        best = PhaseSlip(
-            distance,
-            np.concatenate(frames) if frames else np.zeros(0, dtype=int),
-            np.concatenate(speeds) if speeds else np.zeros(0),
+    best = int(np.argmin(distances))
+    spans = [(first, last) for first, last in runs(touching[:, best]) if last - first >= span]
+    frames = [np.arange(first, last + 1 - span) for first, last in spans]
+    speeds = [
+        np.linalg.norm(
+            tracks[first + span : last + 1, best] - tracks[first : last + 1 - span, best], axis=1
         )
-    return best if np.isfinite(best.distance_m) else PhaseSlip(0.0, best.frames, best.speeds_mps)
+        * fps
+        / span
+        for first, last in spans
+    ]
+    return PhaseSlip(
+        float(distances[best]),
+        np.concatenate(frames) if frames else np.zeros(0, dtype=int),
+        np.concatenate(speeds) if speeds else np.zeros(0),
+    )
 
 
 @dataclass(frozen=True)

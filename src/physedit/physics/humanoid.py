@@ -15,6 +15,7 @@ limit (its gear).
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import mujoco
@@ -173,6 +174,39 @@ def build_humanoid(
     _add_actuators(spec, skeleton, segmentation, body_mass)
     model = spec.compile()
     return _record(skeleton, segmentation, feet, body_mass, model, spec.to_xml())
+
+
+#: How many humanoids ``shared_humanoid`` keeps (least recently used ones are dropped).
+SHARED_HUMANOIDS = 8
+_shared: OrderedDict = OrderedDict()
+
+
+def shared_humanoid(
+    skeleton: Skeleton, body_mass: float = DEFAULT_BODY_MASS, sex: str = "male"
+) -> Humanoid:
+    """``build_humanoid(skeleton, body_mass, sex)``, built once per skeleton (by content) and kept.
+
+    Building costs about 10 ms, a fifth of checking a 3 s clip; callers that check many clips of one
+    skeleton share the model. Treat the returned humanoid's model as read-only.
+    """
+    key = (
+        skeleton.joint_names,
+        skeleton.channels,
+        skeleton.parents.tobytes(),
+        skeleton.offsets.tobytes(),
+        skeleton.end_site_parents.tobytes(),
+        skeleton.end_site_offsets.tobytes(),
+        float(body_mass),
+        sex,
+    )
+    if key in _shared:
+        _shared.move_to_end(key)
+        return _shared[key]
+    humanoid = build_humanoid(skeleton, body_mass, sex)
+    _shared[key] = humanoid
+    if len(_shared) > SHARED_HUMANOIDS:
+        _shared.popitem(last=False)
+    return humanoid
 
 
 def _add_geoms(body, name, joint, joint_pieces, joint_masses, box, segmentation) -> None:
