@@ -55,10 +55,6 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=run)
 
 
-#: The old private name; cli/check.py and cli/report.py still import it.
-_terrain = load_terrain_argument
-
-
 def _ground(spec: str):
     """None for "auto", a height in [m], or a terrain."""
     if spec == "auto":

@@ -8,7 +8,7 @@ import time
 
 from physedit.cli.arguments import add_body_mass_option, add_clip_options, add_solver_options
 from physedit.cli.check import SHORTCUTS, thresholds_from
-from physedit.cli.contacts import _terrain as load_terrain_spec
+from physedit.cli.common import load_terrain_argument
 from physedit.cli.edit import solver_options
 from physedit.errors import ParameterError
 from physedit.motion import read_bvh, write_bvh
@@ -79,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     thresholds = thresholds_from(args)
     resolve_thresholds(thresholds)  # a misspelt metric fails before the work starts
     motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis)
-    terrain = load_terrain_spec(args.terrain)
+    terrain = load_terrain_argument(args.terrain)
     comparison = compare(
         motion,
         terrain,
