@@ -9,7 +9,11 @@ from physics_samples import GRAVITY, shifted, standing, walk, walk_humanoid
 
 from physedit.motion import Motion, world_poses
 from physedit.physics import inverse_dynamics, replay
-from physedit.physics.dynamics import _contact_generalised_forces, centre_of_mass
+from physedit.physics.dynamics import (
+    _contact_generalised_forces,
+    centre_of_mass,
+    generalised_forces,
+)
 from physedit.physics.probes import body_points
 
 
@@ -90,6 +94,21 @@ def test_contact_torques_equal_mujocos_jacobian_transpose():
             theirs,
         )
     assert ours[1, 6:] == pytest.approx(theirs[6:], abs=1e-6)
+
+
+def test_newton_euler_forces_equal_mujocos_inverse_dynamics():
+    humanoid = walk_humanoid()
+    replayed = replay(walk()[:80], humanoid, lowpass_hz=10.0)
+    ours = generalised_forces(replayed)
+    data = mujoco.MjData(humanoid.model)
+    for frame in (0, 40, 79):
+        data.qpos[:], data.qvel[:], data.qacc[:] = (
+            replayed.qpos[frame],
+            replayed.qvel[frame],
+            replayed.qacc[frame],
+        )
+        mujoco.mj_inverse(humanoid.model, data)  # constraints make no force without a ground
+        assert ours[frame] == pytest.approx(data.qfrc_inverse, abs=1e-9 * np.abs(ours).max())
 
 
 def test_centre_of_mass_matches_mujoco():

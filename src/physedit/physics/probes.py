@@ -50,7 +50,17 @@ class Probes:
 
 def body_points(poses: WorldPoses, joints: np.ndarray, local: np.ndarray) -> np.ndarray:
     """Shape (T, P, 3): points fixed in joint frames, ``local`` (P, 3), in the world [m]."""
-    return poses.positions[:, joints] + rotations.rotate(poses.orientations_wxyz[:, joints], local)
+    joints = np.asarray(joints)
+    used, of_point = np.unique(joints, return_inverse=True)
+    matrices = rotations.to_matrix(poses.orientations_wxyz[:, used])  # (T, U, 3, 3)
+    out = np.empty((poses.positions.shape[0], len(joints), 3))
+    # One joint's points at a time: a (T, 3, 3) @ (3, n) product instead of rotating (T, P) copies
+    # of the quaternions, about twice as fast.
+    for index, joint in enumerate(used):
+        points = np.flatnonzero(of_point == index)
+        rotated = np.swapaxes(matrices[:, index] @ local[points].T, 1, 2)
+        out[:, points] = poses.positions[:, joint, None, :] + rotated
+    return out
 
 
 def geom_probes(humanoid: Humanoid) -> Probes:

@@ -94,20 +94,25 @@ def motion_to_qpos(motion: Motion, humanoid: Humanoid) -> np.ndarray:
 def _differences(qpos: np.ndarray, humanoid: Humanoid) -> np.ndarray:
     """Shape (T-1, nv): q_{t+1} - q_t in MuJoCo's tangent space (unscaled by time)."""
     model = humanoid.model
-    out = np.empty((qpos.shape[0] - 1, model.nv))
+    linear_q, linear_v, quat_q, quat_v = [], [], [], []
     for joint in range(model.njnt):
         qadr, vadr = model.jnt_qposadr[joint], model.jnt_dofadr[joint]
         kind = int(model.jnt_type[joint])
         if kind == _FREE:
-            out[:, vadr : vadr + 3] = np.diff(qpos[:, qadr : qadr + 3], axis=0)
+            linear_q.extend(range(qadr, qadr + 3))
+            linear_v.extend(range(vadr, vadr + 3))
             qadr, vadr = qadr + 3, vadr + 3
         if kind in (_FREE, _BALL):
-            quats = qpos[:, qadr : qadr + 4]
-            out[:, vadr : vadr + 3] = rotations.log(
-                rotations.multiply(rotations.conjugate(quats[:-1]), quats[1:])
-            )
+            quat_q.append(qadr)
+            quat_v.append(vadr)
         else:
-            out[:, vadr] = np.diff(qpos[:, qadr])
+            linear_q.append(qadr)
+            linear_v.append(vadr)
+    out = np.empty((qpos.shape[0] - 1, model.nv))
+    out[:, linear_v] = np.diff(qpos[:, linear_q], axis=0)
+    quats = qpos[:, np.add.outer(quat_q, np.arange(4))]  # (T, joints, 4)
+    steps = rotations.log(rotations.multiply(rotations.conjugate(quats[:-1]), quats[1:]))
+    out[:, np.add.outer(quat_v, np.arange(3))] = steps
     return out
 
 
@@ -140,8 +145,9 @@ def replay(motion: Motion, humanoid: Humanoid, lowpass_hz: float | None = None) 
             raise ParameterError(f"lowpass_hz must be positive, got {lowpass_hz}")
         if lowpass_hz < 0.9 * motion.fps / 2 and motion.num_frames > 9:
             numerator, denominator = butter(2, lowpass_hz / (motion.fps / 2))
-            qvel = filtfilt(numerator, denominator, qvel, axis=0, padtype="even")
-            qacc = filtfilt(numerator, denominator, qacc, axis=0, padtype="even")
+            both = np.concatenate([qvel, qacc], axis=1)
+            both = filtfilt(numerator, denominator, both, axis=0, padtype="even")
+            qvel, qacc = both[:, : qvel.shape[1]], both[:, qvel.shape[1] :]
     return Replay(humanoid, float(motion.fps), qpos, qvel, qacc)
 
 
