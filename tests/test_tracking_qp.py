@@ -1,22 +1,28 @@
 """The task-space QP controller: it holds a standing pose, walks the bundled walk further than the servo, repeats.
 
 The walk bounds are what the controller reaches on the bundled 02_01 walk (tracked to its end,
-MPJPE about 90 mm, docs/tracking.md) with margin; the servo falls within 2 s on it. Feet are
+MPJPE about 55 mm, docs/tracking.md) with margin; the servo falls within 2 s on it. Feet are
 checked against physedit's own forward kinematics of the simulated motion, independently of MuJoCo.
+The run checks the armature's purpose: without it the controller diverged numerically within
+0.07 s on the bundled run (the mean deviation jumping past 1 m in one frame).
 """
 
 from __future__ import annotations
 
 import functools
 
+import mujoco
 import numpy as np
 import pytest
-from physics_samples import GRAVITY, standing, walk
+from contacts_samples import bundled
+from physics_samples import GRAVITY, standing, walk, walk_humanoid
 
 from physedit import forward_kinematics
 from physedit.errors import ParameterError
 from physedit.physics.tracking import track
-from physedit.physics.tracking.qp import QPGains
+from physedit.physics.replay import motion_to_qpos
+from physedit.physics.tracking.model import build_tracking_model
+from physedit.physics.tracking.qp import MIN_INERTIA, QPGains
 
 
 @functools.cache
@@ -40,7 +46,7 @@ def test_qp_tracks_the_bundled_walk_further_than_the_servo():
     servo = track(walk(), controller="servo")
     assert qp["tracked_share"] > servo["tracked_share"]
     assert qp["tracked_share"] >= 0.95
-    assert qp["mpjpe_global"] < 120.0  # mm
+    assert qp["mpjpe_global"] < 80.0  # mm
 
 
 def test_qp_lands_the_feet_where_the_reference_feet_are():
@@ -55,6 +61,32 @@ def test_qp_lands_the_feet_where_the_reference_feet_are():
     horizontal = np.linalg.norm((simulated - reference)[..., :2], axis=-1)[resting]
     assert resting.sum() > 100
     assert np.median(horizontal) < 0.06  # m
+
+
+def test_armature_raises_light_dofs_to_the_floor_in_mujocos_mass_matrix():
+    motion = walk()
+    plain = build_tracking_model(walk_humanoid(), motion)
+    padded = build_tracking_model(walk_humanoid(), motion, min_inertia=MIN_INERTIA)
+
+    def diagonal(tracking):  # noqa: ANN001, ANN202
+        data = mujoco.MjData(tracking.model)
+        data.qpos[:] = motion_to_qpos(motion[:1], tracking.humanoid)[0][tracking.qpos_from_humanoid]
+        mujoco.mj_forward(tracking.model, data)
+        full = np.zeros((tracking.model.nv, tracking.model.nv))
+        mujoco.mj_fullM(tracking.model, data, full)
+        return np.diag(full)
+
+    before, after = diagonal(plain), diagonal(padded)
+    assert before[6:].min() < 1e-4  # the fingers: far below the floor without armature
+    np.testing.assert_allclose(after[6:], np.maximum(before[6:], MIN_INERTIA), rtol=1e-6, atol=1e-6)  # kg m^2
+    np.testing.assert_array_equal(after[:6], before[:6])  # the root gets none
+
+
+def test_qp_run_falls_gradually_without_numerical_divergence():
+    result = track(bundled("09_01-run.bvh"), controller="qp")
+    deviation = np.asarray(result.series["deviation_m"])
+    assert result["time_tracked"] > 0.4  # s (0.07 s without the armature)
+    assert np.abs(np.diff(deviation)).max() < 0.1  # m per frame: a divergence jumps past 1 m
 
 
 def test_qp_is_deterministic():

@@ -11,7 +11,12 @@ and changes only what tracking needs:
   MuJoCo's implicitfast integrator and dense constraint Jacobians (the servo reads them);
 - ``actuators="position"`` replaces the humanoid's motors by position servos (the sampler's plant),
   with gains low enough to stay stable when their force saturates (see ``servo_gains``);
-- ``residual=True`` adds six motors on the free joint: the root residual wrench.
+- ``residual=True`` adds six motors on the free joint: the root residual wrench;
+- ``min_inertia`` > 0 gives every joint DoF whose own inertia (the mass matrix's diagonal in the
+  first pose) is below it armature making up the difference: a rotor-like inertia that the
+  controller's mass matrix includes. Light DoFs (fingers, the hands' and feet's twist axes, about
+  1e-5 to 1e-3 kg m^2) driven by torques computed from the state at the step's start make an
+  explicit loop that a 2 ms step cannot keep stable; the armature slows them to what it can.
 
 Every actuator keeps its human-scale limit; nothing else pushes the body.
 """
@@ -125,6 +130,7 @@ def build_tracking_model(
     timestep: float = DEFAULT_TIMESTEP,
     friction: float | None = None,
     weld: tuple[str, ...] = (),
+    min_inertia: float = 0.0,
 ) -> TrackingModel:
     """The tracking model of ``humanoid`` on ``terrain`` (None: the plane z = 0) for ``motion``.
 
@@ -137,9 +143,12 @@ def build_tracking_model(
         timestep: Step aimed at [s].
         friction: Ground friction; None keeps the scene's default.
         weld: Names of further joints to weld in the rest pose (the task-space controller welds the toes).
+        min_inertia: Floor of each joint DoF's inertia, made up by armature [kg m^2] (0: none).
     """
     if actuators not in _ACTUATOR_KINDS:
         raise ParameterError(f"actuators must be one of {_ACTUATOR_KINDS}, got {actuators!r}")
+    if not min_inertia >= 0:
+        raise ParameterError(f"min_inertia must be a non-negative inertia in kg m^2, got {min_inertia}")
     steps = frame_steps_for(motion.fps, timestep)
     scene = build_scene(humanoid, terrain) if friction is None else build_scene(humanoid, terrain, friction=friction)
     spec = mujoco.MjSpec.from_string(scene.xml)
@@ -157,7 +166,18 @@ def build_tracking_model(
         _add_position_servos(spec, humanoid, motion, spec.option.timestep)
     if residual:
         _add_residual_motors(spec, humanoid)
-    return _record(humanoid, spec.compile(), steps, welded, actuators)
+    tracking = _record(humanoid, spec.compile(), steps, welded, actuators)
+    if min_inertia > 0:
+        _add_armature(tracking, _rest_inertia(humanoid, motion), min_inertia)
+    return tracking
+
+
+def _add_armature(tracking: TrackingModel, inertia: np.ndarray, floor: float) -> None:
+    """Armature on the joint DoFs raising each one's inertia ``inertia`` (humanoid DoFs) [kg m^2] to ``floor``."""
+    model = tracking.model
+    own = inertia[tracking.dof_from_humanoid]
+    # The contacts' softness stays the one compiled without armature (no mj_setConst), as for the other controllers.
+    model.dof_armature[6:] += np.maximum(floor - own[6:], 0.0)
 
 
 def _rest_inertia(humanoid: Humanoid, motion: Motion) -> np.ndarray:

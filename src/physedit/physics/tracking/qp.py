@@ -39,6 +39,12 @@ from physedit.physics.tracking.model import TrackingModel
 from physedit.physics.tracking.reference import Reference
 
 
+#: Inertia floor of every joint DoF under this controller [kg m^2], made up by armature
+#: (``model.build_tracking_model``). Without it the fingers' and the hands' and feet's twist axes
+#: (1e-5 to 1e-3 kg m^2) diverge within a step on 5 of 13 clips; 0.01 still lets two diverge.
+MIN_INERTIA = 0.02
+
+
 @dataclass(frozen=True)
 class QPGains:
     """Gains and weights of the task-space controller.

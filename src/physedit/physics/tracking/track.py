@@ -25,7 +25,7 @@ from physedit.physics.tracking.export import simulated_motion
 from physedit.physics.tracking.result import TrackResult
 from physedit.physics.tracking.sampling import SamplerSettings, run_sampler
 from physedit.physics.tracking.foot_reference import build_foot_reference
-from physedit.physics.tracking.qp import QPGains, TaskSpaceController, toe_joints
+from physedit.physics.tracking.qp import MIN_INERTIA, QPGains, TaskSpaceController, toe_joints
 from physedit.physics.tracking.servo import InverseDynamicsServo, ServoGains
 from physedit.physics.tracking.simulate import Progress, run_servo
 
@@ -81,7 +81,8 @@ def track(
     # The task-space controller stands on rigid feet: a free toe, light and torque-driven, is unstable under it.
     weld = toe_joints(humanoid) if controller == "qp" else ()
     tracking = build_tracking_model(
-        humanoid, motion, terrain, actuators=actuators, residual=residual, timestep=timestep, weld=weld
+        humanoid, motion, terrain, actuators=actuators, residual=residual, timestep=timestep, weld=weld,
+        min_inertia=MIN_INERTIA if controller == "qp" else 0.0,
     )
     reference = build_reference(motion, tracking, lowpass_hz)
     detector = FallDetector(tracking)
