@@ -2,10 +2,12 @@
 
 Both answer ``height_at(xy)`` and ``normal_at(xy)``; ``surface_distance`` adds the signed distance:
 exact for a plane, and for a terrain exact (its ``signed_distance``) for points near the surface.
-A terrain's exact distance costs a nearest-face search, so points higher than ``EXACT_WITHIN``
-above the surface under them get the plane estimate (vertical height times the normal's z) instead:
-nothing the check measures depends on how far a point clear of the ground is, and a point that
-high could only be closer to a wall taller than that (the shipped terrains' steps are 16 cm).
+A terrain's exact distance costs a nearest-face search, so two kinds of points get the distance to
+the plane of the face under them (vertical height times the normal's z) instead: those where the
+terrain is that plane for as far as the point is from it (``planes``: exact), and those higher
+than ``EXACT_WITHIN`` above the surface: nothing the check measures depends on how far a point
+clear of the ground is, and a point that high could only be closer to a wall taller than that (the
+shipped terrains' steps are 16 cm).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import numpy as np
 
 from physedit.contacts.ground import PlaneGround
 from physedit.errors import ParameterError
+from physedit.physics.planes import plane_cells
 
 
 def resolve_ground(terrain: object | None) -> object:
@@ -41,13 +44,31 @@ def surface_query(ground: object, points: np.ndarray) -> tuple[np.ndarray, np.nd
     """Signed distances (...,) of points (..., 3) to the ground surface [m], positive above, and
     the unit surface normals (..., 3) under them."""
     points = np.asarray(points, dtype=float)
-    normals = ground.normal_at(points[..., :2])
-    distance = (points[..., 2] - ground.height_at(points[..., :2])) * normals[..., 2]
-    if hasattr(ground, "signed_distance"):
-        near = distance < EXACT_WITHIN
-        if near.any():
-            distance[near] = ground.signed_distance(points[near])
-    return distance, normals
+    if not hasattr(ground, "top_surface"):
+        normals = ground.normal_at(points[..., :2])
+        distance = (points[..., 2] - ground.height_at(points[..., :2])) * normals[..., 2]
+        if hasattr(ground, "signed_distance"):
+            near = distance < EXACT_WITHIN
+            if near.any():
+                distance[near] = ground.signed_distance(points[near])
+        return distance, normals
+    # A Terrain: one point location gives the height, the face and its normal.
+    flat = points.reshape(-1, 3)
+    located = ground.top_surface.locate(flat[:, :2])
+    if np.any(located.face < 0):
+        ground.height_at(flat[located.face < 0][:1])  # raises the terrain's own error
+    normals = ground.face_normals[located.face]
+    vertical = flat[:, 2] - located.height
+    distance = vertical * normals[:, 2]
+    exact = distance < EXACT_WITHIN
+    cells = plane_cells(ground)
+    if cells is not None and exact.any():
+        exact[exact] = ~cells.certifies(
+            flat[exact, :2], np.abs(vertical[exact]), located.face[exact]
+        )
+    if exact.any():
+        distance[exact] = ground.signed_distance(flat[exact])
+    return distance.reshape(points.shape[:-1]), normals.reshape(points.shape)
 
 
 def surface_distance(ground: object, points: np.ndarray) -> np.ndarray:
