@@ -29,7 +29,7 @@ QUICK = SamplerSettings(samples=8, beam=2, window=0.05, lookahead=0.05)
 
 @functools.cache
 def standing_result():  # noqa: ANN201
-    return track(standing())
+    return track(standing(), controller="servo")
 
 
 def test_standing_still_is_tracked_for_its_whole_length():
@@ -77,7 +77,7 @@ def test_reference_walking_into_the_ground_fails_at_half_a_metre():
     times = np.arange(motion.num_frames) / motion.fps
     sink = np.zeros((motion.num_frames, 3))
     sink[:, 2] = -2.0 * np.clip(times - 0.5, 0.0, None)
-    result = track(shifted(motion, sink))
+    result = track(shifted(motion, sink), controller="servo")
     assert result.fall is not None and result.fall.reason == "deviation"
     # The body stays on the ground; the reference is 0.5 m below it at 0.75 s.
     assert result.fall.time == pytest.approx(0.75, abs=2.5 / motion.fps)

@@ -28,7 +28,7 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("clip", help="BVH file")
     parser.add_argument("--terrain", help="a shipped terrain's name (e.g. stairs_up) or a mesh file (default: flat z = 0)")
-    parser.add_argument("--controller", choices=CONTROLLERS, default="servo", help="qp (task-space QP with contact forces), servo (joint-space inverse dynamics) or sampling (slow search); default servo")
+    parser.add_argument("--controller", choices=CONTROLLERS, default=None, help="qp (task-space QP with contact forces), servo (joint-space inverse dynamics) or sampling (slow search); default qp (servo with --residual)")
     parser.add_argument("--residual", action="store_true", help="allow a root residual wrench and report the help needed")
     parser.add_argument("--seed", type=int, default=0, help="seed of the sampler's random offsets (default 0)")
     parser.add_argument("-o", "--output", metavar="SIM.bvh", help="write the simulated motion (same skeleton) as BVH")

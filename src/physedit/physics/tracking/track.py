@@ -2,7 +2,8 @@
 
 The humanoid of the physics check starts in the motion's first pose and velocity on the terrain
 and is driven by its own actuators only (human-scale limits), under gravity and contacts. The
-``servo`` controller (inverse dynamics through the soft contacts, ``servo``) is the fast default;
+``qp`` controller (task-space QP with contact forces, ``qp``) is the default, the ``servo``
+(inverse dynamics through the soft contacts, ``servo``) the faster option and the residual mode's;
 ``sampling`` searches PD-target offsets window by window in batched rollouts (``sampling``).
 ``residual=True`` lets a root wrench help and reports how much help the motion needed.
 """
@@ -35,7 +36,7 @@ CONTROLLERS = ("qp", "servo", "sampling")
 def track(
     motion: Motion,
     terrain: object | None = None,
-    controller: str = "servo",
+    controller: str | None = None,
     residual: bool = False,
     seed: int = 0,
     *,
@@ -55,7 +56,7 @@ def track(
     Args:
         motion: The reference (at least 3 frames).
         terrain: A ``physedit.terrain.Terrain``, or None for the plane z = 0.
-        controller: "servo" or "sampling".
+        controller: "qp" (the default), "servo" (the default in residual mode) or "sampling".
         residual: Allow a root residual wrench (servo only) and report it as help needed.
         seed: Seed of the sampler's random offsets (the servo is deterministic).
         body_mass: Humanoid mass [kg] when ``humanoid`` is not given.
@@ -71,6 +72,8 @@ def track(
     Returns:
         The simulated motion, the fall (if any) and the metrics.
     """
+    if controller is None:
+        controller = "servo" if residual else "qp"
     if controller not in CONTROLLERS:
         raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
     if residual and controller != "servo":
