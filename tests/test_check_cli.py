@@ -93,3 +93,19 @@ def test_shipped_terrain_by_name(tmp_path):
     report = tmp_path / "m.json"
     assert main(["check", CLIP, "--terrain", "flat", "--json", str(report)]) in (0, 1)
     assert json.loads(report.read_text())["meta"]["terrain"] == "flat"
+
+
+def test_track_flag_adds_tracking_metrics_and_a_fall_fails_the_check(tmp_path):
+    # The run passes the kinematic check but no controller here tracks it to the end (docs/tracking.md):
+    # with --track the same clip must fail, and the report must say when the body fell.
+    clip = str(Path(CLIP).with_name("09_01-run.bvh"))
+    assert main(["check", clip, "--quiet"]) == 0
+    document = tmp_path / "m.json"
+    assert main(["check", clip, "--quiet", "--track", "--json", str(document)]) == 1
+    report = json.loads(document.read_text())
+    fall = report["meta"]["track"]["fall"]
+    assert fall is not None and fall["reason"] in ("deviation", "ground_touch", "root_drop")
+    tracked = report["metrics"]["track_time_tracked"]["value"]
+    assert tracked == pytest.approx(fall["time"], abs=0.02)
+    assert report["metrics"]["track_tracked_share"]["passed"] is False
+    assert report["metrics"]["penetration_feet_max"]["passed"] is True
