@@ -3,16 +3,19 @@
 
   <visual>
     <global offwidth="1280" offheight="720"/>
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.35 0.35 0.35" specular="0.05 0.05 0.05"/>
   </visual>
 
   <asset>
+    <texture type="skybox" colorspace="auto" name="sky" builtin="gradient" rgb1="0.42 0.6 0.85" rgb2="0.93 0.95 0.98" width="512" height="3072"/>
     <texture type="2d" colorspace="auto" name="grid" builtin="checker" rgb1="0.55 0.6 0.65" rgb2="0.45 0.5 0.55" width="512" height="512"/>
     <material name="ground" texture="grid" texrepeat="10 10" texuniform="true" reflectance="0.1"/>
   </asset>
 
   <worldbody>
     <geom name="ground" size="0 0 0.05" type="plane" contype="0" material="ground"/>
-    <light name="sun" pos="0 0 6" dir="0.276172 0.276172 -0.920575" type="directional"/>
+    <light name="sun" pos="0 0 6" dir="0.276172 0.276172 -0.920575" diffuse="0.6 0.6 0.58" specular="0.15 0.15 0.15" type="directional"/>
+    <light name="fill" castshadow="false" pos="0 0 6" dir="-0.398015 -0.597022 -0.696526" diffuse="0.25 0.25 0.27" specular="0 0 0" type="directional"/>
     <body name="Hips">
       <inertial pos="0 0 0" mass="0.515137" diaginertia="2.06055e-05 2.06055e-05 2.06055e-05"/>
       <joint name="Hips" type="free"/>

@@ -18,9 +18,10 @@ def test_standing_soles_touch_the_ground_in_mujoco(terrain):
     assert [scene.model.body(int(i)).name for i in humanoid.body_ids] == list(
         humanoid.skeleton.joint_names
     )
-    assert (
-        scene.model.ncam == 1 and scene.model.camera(0).name == "side" and scene.model.nlight == 1
-    )
+    assert scene.model.ncam == 1 and scene.model.camera(0).name == "side"
+    assert [scene.model.light(i).name for i in range(scene.model.nlight)] == ["sun", "fill"]
+    sky = mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_TEXTURE, "sky")
+    assert scene.model.tex_type[sky] == mujoco.mjtTexture.mjTEXTURE_SKYBOX
     data = mujoco.MjData(scene.model)
     # The left leg is a millimetre longer: lower the pose so both soles reach the ground.
     data.qpos[:] = motion_to_qpos(shifted(rest_pose(walk()), [0.0, 0.0, -0.0015]), humanoid)[0]

@@ -1,4 +1,4 @@
-"""A scene: the humanoid on the ground (a terrain's height field, or a plane), with lights and a camera.
+"""A scene: the humanoid on the ground (a terrain's height field, or a plane), with a sky, lights and a camera.
 
 The ground geom collides with the humanoid's geoms (ground contype 0, conaffinity 1; body geoms the
 reverse), has friction ``friction`` and the default soft contact. The camera "side" follows the
@@ -61,6 +61,20 @@ def build_scene(
     spec.modelname = "physedit_scene"
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
+    # A sky that fades from blue overhead to a pale horizon, so the humanoid and the terrain's
+    # edge stand out against it (the default is black).
+    spec.add_texture(
+        name="sky",
+        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+        rgb1=[0.42, 0.6, 0.85],
+        rgb2=[0.93, 0.95, 0.98],
+        width=512,
+        height=3072,
+    )
+    spec.visual.headlight.ambient = [0.3, 0.3, 0.3]
+    spec.visual.headlight.diffuse = [0.35, 0.35, 0.35]
+    spec.visual.headlight.specular = [0.05, 0.05, 0.05]
     spec.add_texture(
         name="grid",
         type=mujoco.mjtTexture.mjTEXTURE_2D,
@@ -93,13 +107,26 @@ def build_scene(
         field = terrain.to_hfield(resolution=hfield_resolution)
         field.add_to(spec, name="ground", **attributes)
         error = float(field.max_error_m)
+    # The sun, high and from the front left, casts the shadows that show where feet meet the
+    # ground; a weak shadowless fill from the other side keeps the floor and the body's shaded
+    # side readable.
     spec.worldbody.add_light(
         name="sun",
         pos=[0, 0, 6],
         dir=[0.3, 0.3, -1],
         type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
-        diffuse=[0.7, 0.7, 0.7],
+        diffuse=[0.6, 0.6, 0.58],
+        specular=[0.15, 0.15, 0.15],
         castshadow=True,
+    )
+    spec.worldbody.add_light(
+        name="fill",
+        pos=[0, 0, 6],
+        dir=[-0.4, -0.6, -0.7],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+        diffuse=[0.25, 0.25, 0.27],
+        specular=[0.0, 0.0, 0.0],
+        castshadow=False,
     )
     root = humanoid.skeleton.joint_names[0]
     spec.body(root).add_camera(
