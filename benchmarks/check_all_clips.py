@@ -34,6 +34,7 @@ COLUMNS = (
     ("penetration_feet_max", "feet pen. max [mm]", 1000, ".0f"),
     ("penetration_body_max", "body pen. max [mm]", 1000, ".0f"),
     ("floating_mean", "float mean [mm]", 1000, ".0f"),
+    ("floating_p95", "float p95 [mm]", 1000, ".0f"),
     ("skate_max", "skate max [mm]", 1000, ".0f"),
     ("gmd_skating_ratio", "GMD skate", 1, ".3f"),
     ("physdiff_phys_err", "PhysDiff err [mm]", 1, ".0f"),

@@ -39,6 +39,14 @@ def test_clip_raised_one_metre_floats_and_fails(walk_report):
     )  # nothing to push on: gravity is left to the residual
 
 
+def test_floating_is_the_height_of_the_lowest_sole_point():
+    still = standing()  # its lowest sole corner on z = 0; heel, ball and toe a few mm above
+    grounded = check(still, humanoid=walk_humanoid())
+    assert 0.0 <= grounded["floating_mean"] < 0.01
+    lifted = check(shifted(still, [0.0, 0.0, 0.03]), humanoid=walk_humanoid())
+    assert lifted["floating_mean"] - grounded["floating_mean"] == pytest.approx(0.03, abs=1e-6)
+
+
 def test_clip_sunk_five_centimetres_fails_penetration_by_five_centimetres(walk_report):
     sunk = check(shifted(walk(), [0.0, 0.0, -0.05]), humanoid=walk_humanoid())
     assert not sunk.passed

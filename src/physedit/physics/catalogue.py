@@ -75,18 +75,22 @@ CATALOGUE = (
         "floating_mean",
         "m",
         "floating",
-        0.08,
-        "mean height of planted feet (lowest planted sole point) above the surface",
+        0.07,
+        "mean height of the lowest sole point (heel, ball, toe) of feet in contact above the surface",
     ),
     _spec(
         "floating_p95",
         "m",
         "floating",
-        0.10,
-        "95th percentile of the planted feet's heights above the surface",
+        0.09,
+        "95th percentile of the feet in contact's lowest sole point heights",
     ),
     _spec(
-        "floating_frames", "share", "floating", 0.6, "share of planted-foot frames higher than 5 cm"
+        "floating_frames",
+        "share",
+        "floating",
+        0.5,
+        "share of foot-in-contact frames whose lowest sole point is higher than 5 cm",
     ),
     _spec(
         "skate_max",

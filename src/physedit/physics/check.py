@@ -35,7 +35,9 @@ FLOAT_TOLERANCE_M = 0.05
 #: The ZMP counts as inside the support polygon within this distance outside it [m].
 ZMP_ALLOWANCE_M = 0.02
 _FEET = ("left", "right")
+#: The points contact detection plants, and the sole points of a foot (heel under the ankle, ball, toe tip).
 _ROLES = ("heel", "ball")
+_SOLE_POINTS = ("heel", "ball", "toe")
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,7 +118,7 @@ def _soles(humanoid: Humanoid, poses: WorldPoses, ground: object) -> _Soles:
         joints, local = foot.support_points()
         names.extend(f"{foot.side}_outline{k}" for k in range(len(joints)))
         outlines.append(body_points(poses, joints, local))
-    roles = tuple(f"{side}_{role}" for side in _FEET for role in ("heel", "ball", "toe"))
+    roles = tuple(f"{side}_{role}" for side in _FEET for role in _SOLE_POINTS)
     positions = np.concatenate(outlines + [sole_points(humanoid, poses, roles)], axis=1)
     names.extend(roles)
     heights, normals = surface_query(ground, positions)
@@ -140,13 +142,12 @@ def _contact_values(
     body_depth = contact_metrics.deepest_per_frame(depths[:, ~probes.is_foot])
     lowest_height = -depths.max(axis=1)
 
-    # Floating: per frame and foot with a planted point, the lowest planted point's height.
+    # Floating: per frame and foot with a planted point, the height of its lowest sole point.
     floating = []
     for side in _FEET:
-        names = tuple(f"{side}_{role}" for role in _ROLES)
-        planted = np.stack([contacts.in_contact(name) for name in names], axis=1)
-        lowest = np.where(planted, soles.heights[:, soles.columns(names)], np.inf).min(axis=1)
-        floating.append(lowest[planted.any(axis=1)])
+        planted = np.logical_or.reduce([contacts.in_contact(f"{side}_{role}") for role in _ROLES])
+        sole = soles.heights[:, soles.columns([f"{side}_{role}" for role in _SOLE_POINTS])]
+        floating.append(sole.min(axis=1)[planted])
     floating = np.maximum(np.concatenate(floating), 0.0)
 
     # Skating: what each contact phase holds still, slid.
@@ -170,7 +171,7 @@ def _contact_values(
     slides = np.array(slides)
     speeds = np.concatenate(speeds) if speeds else np.zeros(0)
 
-    named = soles.columns([f"{side}_{role}" for side in _FEET for role in ("heel", "ball", "toe")])
+    named = soles.columns([f"{side}_{role}" for side in _FEET for role in _SOLE_POINTS])
     physdiff = contact_metrics.physdiff_metrics(
         lowest_height, soles.heights[:, named], soles.positions[:, named]
     )
