@@ -1,9 +1,10 @@
 """Speed of ``physedit.check`` as a multiple of real time, on 120 fps clips (goal: 50x or faster).
 
-For each clip: the median over REPEATS runs of the whole check (humanoid built inside, as the CLI
-does), as wall-clock and CPU-time multiples of the clip's duration, and the same for MuJoCo's
-``mj_inverse`` alone over the clip's frames (the floor any per-frame inverse dynamics pays),
-measured in the same run. The machine's load average is printed with the table: the 2-core
+For each clip: the median over REPEATS runs of the whole check (as the CLI calls it: the humanoid
+comes from ``shared_humanoid``, built in the first run), as wall-clock and CPU-time multiples of
+the clip's duration, and the same for MuJoCo's ``mj_inverse`` alone over the clip's frames (a
+reference: the check's own rigid-body inverse dynamics, ``mj_rne``, costs a third of it), measured
+in the same run. The machine's load average is printed with the table: the 2-core
 machines this runs on are shared, and wall time follows the load.
 
 Run: /work/venv/bin/python benchmarks/bench_check.py [MOCAP_FOLDER] [--terrain NAME]
@@ -72,7 +73,7 @@ def main() -> None:
     print(
         f"{'clip':<34} {'frames':>6} {'s':>6} {'check wall':>11} {'check cpu':>10} {'mj_inverse':>11}"
     )
-    ratios = []
+    walls, cpus = [], []
     for path in clips:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", PhyseditWarning)
@@ -84,13 +85,15 @@ def main() -> None:
         inverse_wall, _ = _timed(
             lambda motion=motion, humanoid=humanoid: _inverse_only(motion, humanoid)
         )
-        ratios.append(motion.duration / wall)
+        walls.append(motion.duration / wall)
+        cpus.append(motion.duration / cpu)
         print(
             f"{path.name[:34]:<34} {motion.num_frames:>6} {motion.duration:>6.2f} "
             f"{motion.duration / wall:>10.1f}x {motion.duration / cpu:>9.1f}x {motion.duration / inverse_wall:>10.1f}x"
         )
     print(
-        f"median over clips: {np.median(ratios):.1f}x real time (wall), goal 50x; load average now {os.getloadavg()[0]:.2f}"
+        f"median over clips: {np.median(walls):.1f}x real time (wall), {np.median(cpus):.1f}x (CPU time), "
+        f"goal 50x; load average now {os.getloadavg()[0]:.2f}"
     )
 
 
