@@ -23,6 +23,9 @@ from physedit.physics.humanoid import Humanoid
 CAPSULE_SAMPLES = 5
 #: Probes across and along a box's bottom face, corners included.
 BOX_GRID = (3, 5)
+#: From this many points on, ``body_points`` rotates through per-joint rotation matrices (the
+#: matrices' fixed cost pays off; a single frame of a few points rotates its quaternions faster).
+MATRICES_FROM = 20_000
 
 
 @dataclass(frozen=True)
@@ -51,6 +54,10 @@ class Probes:
 def body_points(poses: WorldPoses, joints: np.ndarray, local: np.ndarray) -> np.ndarray:
     """Shape (T, P, 3): points fixed in joint frames, ``local`` (P, 3), in the world [m]."""
     joints = np.asarray(joints)
+    if poses.positions.shape[0] * len(joints) < MATRICES_FROM:
+        return poses.positions[:, joints] + rotations.rotate(
+            poses.orientations_wxyz[:, joints], local
+        )
     used, of_point = np.unique(joints, return_inverse=True)
     matrices = rotations.to_matrix(poses.orientations_wxyz[:, used])  # (T, U, 3, 3)
     out = np.empty((poses.positions.shape[0], len(joints), 3))
