@@ -20,7 +20,7 @@ from physedit.physics.ground import resolve_ground, surface_distance, surface_qu
 from physedit.physics.humanoid import Humanoid, shared_humanoid
 from physedit.physics.probes import body_points, geom_probes
 from physedit.physics.replay import replay
-from physedit.reports.metric import Metric
+from physedit.reports.metric import Metric, MetricReport
 
 #: Cut-off of the low-pass on velocities and accelerations for the dynamics [Hz].
 DEFAULT_LOWPASS_HZ = 10.0
@@ -41,7 +41,7 @@ _SOLE_POINTS = ("heel", "ball", "toe")
 
 
 @dataclass(frozen=True, eq=False)
-class CheckReport:
+class CheckReport(MetricReport):
     """What ``check`` found.
 
     Attributes:
@@ -53,27 +53,6 @@ class CheckReport:
     metrics: tuple[Metric, ...]
     series: dict = field(default_factory=dict)
     meta: dict = field(default_factory=dict)
-
-    @property
-    def passed(self) -> bool:
-        """True when every gated metric holds its threshold."""
-        return all(metric.passed is not False for metric in self.metrics)
-
-    @property
-    def failed(self) -> tuple[Metric, ...]:
-        return tuple(metric for metric in self.metrics if metric.passed is False)
-
-    def metric(self, name: str) -> Metric:
-        """The metric called ``name``; the error lists the names."""
-        for metric in self.metrics:
-            if metric.name == name:
-                return metric
-        raise ParameterError(
-            f"no metric named {name!r}; metrics are {', '.join(m.name for m in self.metrics)}"
-        )
-
-    def __getitem__(self, name: str) -> float:
-        return self.metric(name).value
 
 
 def sole_points(humanoid: Humanoid, poses: WorldPoses, names) -> np.ndarray:

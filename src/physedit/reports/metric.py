@@ -57,3 +57,31 @@ class Metric:
         if math.isnan(self.value):
             return True
         return self.value <= self.threshold if self.limit == "max" else self.value >= self.threshold
+
+
+class MetricReport:
+    """Verdict and look-ups shared by every report that holds a ``metrics`` tuple of Metric records."""
+
+    metrics: tuple[Metric, ...]
+
+    @property
+    def passed(self) -> bool:
+        """True when every gated metric holds its threshold."""
+        return all(metric.passed is not False for metric in self.metrics)
+
+    @property
+    def failed(self) -> tuple[Metric, ...]:
+        """The gated metrics over their threshold."""
+        return tuple(metric for metric in self.metrics if metric.passed is False)
+
+    def metric(self, name: str) -> Metric:
+        """The metric called ``name``; the error lists the names."""
+        for metric in self.metrics:
+            if metric.name == name:
+                return metric
+        raise ParameterError(
+            f"no metric named {name!r}; metrics are {', '.join(m.name for m in self.metrics)}"
+        )
+
+    def __getitem__(self, name: str) -> float:
+        return self.metric(name).value

@@ -4,14 +4,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from physedit.errors import ParameterError
 from physedit.motion.motion import Motion
 from physedit.physics.tracking.failure import Fall
-from physedit.reports.metric import Metric
+from physedit.reports.metric import Metric, MetricReport
 
 
 @dataclass(frozen=True, eq=False)
-class TrackResult:
+class TrackResult(MetricReport):
     """What ``track`` found.
 
     Attributes:
@@ -29,21 +28,6 @@ class TrackResult:
     meta: dict = field(default_factory=dict)
 
     @property
-    def passed(self) -> bool:
-        """True when every gated metric holds its threshold."""
-        return all(metric.passed is not False for metric in self.metrics)
-
-    @property
     def success(self) -> bool:
         """True when the whole clip was tracked without a fall."""
         return self.fall is None
-
-    def metric(self, name: str) -> Metric:
-        """The metric called ``name``; the error lists the names."""
-        for metric in self.metrics:
-            if metric.name == name:
-                return metric
-        raise ParameterError(f"no tracking metric named {name!r}; metrics are {', '.join(m.name for m in self.metrics)}")
-
-    def __getitem__(self, name: str) -> float:
-        return self.metric(name).value
