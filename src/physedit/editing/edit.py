@@ -152,13 +152,20 @@ def prepare(
     return Prepared(start, constraints, problem)
 
 
+#: Finest band limit [s] the acceptance figures measure high frequencies against: 1/30 s is 4 frames
+#: at 120 fps, about the spline solver's finest level (3.75 frames).
+MIN_BAND_LIMIT_S = 1.0 / 30.0
+
+
 def evaluate_result(
     result: EditResult, terrain, foot_points: FootPoints | None = None
 ) -> EditEvaluation:
     """The acceptance figures (physedit.editing.evaluation) of a result of ``edit``.
 
-    Measured against the result's own constraints and starting motion; the finest knot spacing is
-    the last of the report's (the whole clip for a solver that reports none).
+    Measured against the result's own constraints and starting motion. The high-frequency figures
+    use the coarser of the solver's finest knot spacing (the last of the report's; the whole clip for a
+    solver that reports none) and MIN_BAND_LIMIT_S, so a solver with knots every frame (spacetime) is
+    not measured against a cutoff at or above the Nyquist frequency, where the share is 0 by construction.
     """
     if result.constraints is None or result.original is None:
         raise ParameterError(
@@ -173,7 +180,7 @@ def evaluate_result(
         terrain,
         constraint_samples(skeleton, result.constraints, foot_points),
         foot_point_set(skeleton, foot_points),
-        spacings[-1] if spacings else float(result.motion.num_frames),
+        max(spacings[-1] if spacings else float(result.motion.num_frames), MIN_BAND_LIMIT_S * result.motion.fps),
     )
 
 
