@@ -7,6 +7,8 @@ from physedit.editing.evaluation import EditEvaluation, evaluate_edit
 from physedit.editing.jacobian import num_coordinates, point_jacobians, right_jacobian
 from physedit.editing.result import EditReport, EditResult
 from physedit.editing.samples import ConstraintSamples, EditProblem, PointSet
+from physedit.editing.spacetime import SpacetimeOptions
+from physedit.editing.spline_solver import SplineOptions
 
 __all__ = [
     "SOLVERS",
@@ -16,6 +18,8 @@ __all__ = [
     "EditReport",
     "EditResult",
     "PointSet",
+    "SpacetimeOptions",
+    "SplineOptions",
     "UniformCubicBSpline",
     "apply_displacement",
     "displacement_between",
