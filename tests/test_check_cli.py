@@ -109,3 +109,9 @@ def test_track_flag_adds_tracking_metrics_and_a_fall_fails_the_check(tmp_path):
     assert tracked == pytest.approx(fall["time"], abs=0.02)
     assert report["metrics"]["track_tracked_share"]["passed"] is False
     assert report["metrics"]["penetration_feet_max"]["passed"] is True
+
+
+def test_unknown_terrain_names_both_things_it_tried(capsys):
+    assert main(["check", CLIP, "--terrain", "nowhere.ply"]) == 2
+    message = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "no such mesh file" in message and "stairs_up" in message and "nowhere.ply" in message
