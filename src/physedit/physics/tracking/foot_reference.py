@@ -48,6 +48,8 @@ class FootReference:
         velocity: Shape (S, B, 6), linear [m/s] and angular [rad/s] velocity in world axes.
         acceleration: Shape (S, B, 6), linear [m/s^2] and angular [rad/s^2] acceleration.
         support: Shape (S, B), 0..1, how much the reference stands on each body.
+        com: Shape (S, 3), the reference's centre of mass (MuJoCo's subtree CoM of the root) [m].
+        com_velocity: Shape (S, 3), its velocity [m/s].
     """
 
     bodies: np.ndarray
@@ -59,6 +61,8 @@ class FootReference:
     velocity: np.ndarray
     acceleration: np.ndarray
     support: np.ndarray
+    com: np.ndarray
+    com_velocity: np.ndarray
 
 
 def ground_height(terrain: object | None, xy: np.ndarray) -> np.ndarray:
@@ -95,12 +99,18 @@ def build_foot_reference(
     lowest = np.empty((steps, len(bodies), 3))
     jacobian = np.empty((6, model.nv))
     jacobian_rate = np.empty((6, model.nv))
+    root = int(tracking.body_ids[0])
+    com = np.empty((steps, 3))
+    com_velocity = np.empty((steps, 3))
     for step in range(steps):
         data.qpos[:] = reference.qpos[step]
         data.qvel[:] = reference.qvel[step]
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
         mujoco.mj_comVel(model, data)
+        mujoco.mj_subtreeVel(model, data)
+        com[step] = data.subtree_com[root]
+        com_velocity[step] = data.subtree_linvel[root]
         for index, body in enumerate(bodies):
             mujoco.mj_jacBody(model, data, jacobian[:3], jacobian[3:], body)
             mujoco.mj_jacDot(model, data, jacobian_rate[:3], jacobian_rate[3:], data.xpos[body], body)
@@ -117,4 +127,5 @@ def build_foot_reference(
     support = np.stack([np.convolve(standing[:, b].astype(float), kernel, mode="same") for b in range(len(bodies))], axis=1)
     position[..., 2] -= support * clearance
     steered = np.array([box.joint == foot.ankle for foot in humanoid.feet for box in foot.boxes])
-    return FootReference(bodies, np.array(foot_of_body), steered, tuple(corners), position, orientation, velocity, acceleration, support)
+    return FootReference(bodies, np.array(foot_of_body), steered, tuple(corners), position, orientation, velocity, acceleration, support,
+                         com, com_velocity)

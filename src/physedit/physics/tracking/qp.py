@@ -64,6 +64,10 @@ class QPGains:
         force_weight: Weight of a contact force [per N].
         friction: Friction coefficient of the pyramids (below the ground's, for margin).
         min_support: A reference support indicator above this makes a body's contacts standing ones.
+        placement_position: Foot placement: shift of a swing foot's horizontal target per metre of
+            horizontal centre-of-mass error (simulated minus reference) [m/m]; 0 turns it off.
+        placement_velocity: ... per m/s of horizontal centre-of-mass velocity error [s].
+        placement_limit: Largest horizontal shift of a foot target [m].
     """
 
     foot_stiffness: float = 400.0
@@ -80,6 +84,9 @@ class QPGains:
     force_weight: float = 0.002
     friction: float = 0.7
     min_support: float = 0.5
+    placement_position: float = 1.0
+    placement_velocity: float = 0.3
+    placement_limit: float = 0.25
 
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():
@@ -117,6 +124,20 @@ class TaskSpaceController:
         self._point_jac = np.zeros((3, nv))
         self._point_rate = np.zeros((3, nv))
         self._pyramid = _pyramid(gains.friction)  # (4, 3) in the contact frame (normal first)
+        self._root = int(tracking.body_ids[0])
+        self._swing_phase = swing_phase(feet.support < gains.min_support, feet.steered)
+        self._offset = np.zeros((len(feet.bodies), 2))  # horizontal shift of each foot's target [m]
+        self._liftoff_offset = np.zeros((len(feet.bodies), 2))
+
+    def _placement_feedback(self, data: mujoco.MjData, step: int) -> np.ndarray:
+        """Shape (2,): the horizontal foot-target shift the centre of mass's error asks for [m] (capture-point style)."""
+        gains = self.gains
+        mujoco.mj_subtreeVel(self.tracking.model, data)
+        root = self._root
+        shift = (gains.placement_position * (data.subtree_com[root, :2] - self.feet.com[step, :2])
+                 + gains.placement_velocity * (data.subtree_linvel[root, :2] - self.feet.com_velocity[step, :2]))
+        length = np.linalg.norm(shift)
+        return shift if length <= gains.placement_limit else shift * (gains.placement_limit / length)
 
     def _standing_contacts(self, data: mujoco.MjData, step: int) -> tuple[list, set]:
         """The simulated foot contacts that bear weight: (body, point, frame) each, and their bodies.
@@ -163,16 +184,26 @@ class TaskSpaceController:
         hessian[np.arange(nv), np.arange(nv)] += diagonal
         gradient[:nv] += diagonal * wanted
 
-        # Feet not standing: world pose PD toward the reference's.
+        # Feet not standing: world pose PD toward the reference's, shifted for balance. The shift
+        # blends from where the foot lifted off to the feedback over the swing and is frozen while
+        # the foot stands, so a stance foot is never pulled along the ground.
         feet = self.feet
+        placement = self._placement_feedback(data, step) if gains.placement_position or gains.placement_velocity else None
         for slot, body in enumerate(feet.bodies):
-            if body in standing or not feet.steered[slot]:
+            if not feet.steered[slot]:
                 continue
+            if body in standing:
+                self._liftoff_offset[slot] = self._offset[slot]
+                continue
+            if placement is not None:
+                start = self._liftoff_offset[slot]
+                self._offset[slot] = start + self._swing_phase[step, slot] * (placement - start)
             mujoco.mj_jacBody(model, data, self._jac[:3], self._jac[3:], body)
             mujoco.mj_jacDot(model, data, self._jac_rate[:3], self._jac_rate[3:], data.xpos[body], body)
             velocity = self._jac @ data.qvel
             error = np.empty(6)
             error[:3] = feet.position[step, slot] - data.xpos[body]
+            error[:2] += self._offset[slot]
             error[3:] = rotations.log(rotations.multiply(feet.orientation[step, slot], rotations.conjugate(data.xquat[body])))
             target = feet.acceleration[step, slot] + gains.foot_stiffness * error + gains.foot_damping * (feet.velocity[step, slot] - velocity)
             weight = gains.foot_weight**2
@@ -242,6 +273,21 @@ class TaskSpaceController:
 def toe_joints(humanoid: Humanoid) -> tuple[str, ...]:
     """Names of the feet's toe joints (welded for this controller)."""
     return tuple(humanoid.skeleton.joint_names[foot.ball] for foot in humanoid.feet if foot.ball >= 0)
+
+
+def swing_phase(swinging: np.ndarray, steered: np.ndarray) -> np.ndarray:
+    """Shape (S, B): per step, how far each steered body is through its reference swing (0 at lift-off, 1 at touchdown and while standing).
+
+    Args:
+        swinging: Shape (S, B) bool, True while the reference does not stand on the body.
+        steered: Shape (B,) bool, the bodies to compute (others get 1).
+    """
+    phase = np.ones(swinging.shape)
+    for slot in np.flatnonzero(steered):
+        edges = np.diff(np.concatenate([[0], swinging[:, slot].astype(int), [0]]))
+        for first, end in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
+            phase[first:end, slot] = np.arange(1, end - first + 1) / (end - first)
+    return phase
 
 
 def _pyramid(friction: float) -> np.ndarray:
