@@ -28,3 +28,19 @@ class SolverError(PhyseditError):
 
 class PhyseditWarning(UserWarning):
     """Something was repaired or guessed on the way in (a dropped frame, a guessed unit)."""
+
+
+def require_non_negative_fields(record: object, label: str = "") -> None:
+    """Raise ParameterError unless every dataclass field of ``record`` is a finite number >= 0.
+
+    Args:
+        record: A dataclass instance of numeric settings (thresholds, gains).
+        label: Words put before the field name in the message, e.g. "qp gain".
+    """
+    from dataclasses import fields
+
+    for item in fields(record):
+        value = getattr(record, item.name)
+        if not (value >= 0 and value < float("inf")):
+            name = f"{label} {item.name}" if label else item.name
+            raise ParameterError(f"{name} must be a non-negative number, got {value}")

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.signal import savgol_filter
 
-from physedit.errors import ParameterError
+from physedit.errors import ParameterError, require_non_negative_fields
 
 
 @dataclass(frozen=True)
@@ -42,10 +42,7 @@ class ContactThresholds:
     hold_radius_m: float = 0.02
 
     def __post_init__(self) -> None:
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if not np.isfinite(value) or value < 0:
-                raise ParameterError(f"{item.name} must be a non-negative number, got {value}")
+        require_non_negative_fields(self)
         if self.height_on_m > self.height_off_m or self.speed_on_mps > self.speed_off_mps:
             raise ParameterError(
                 "the '_on' thresholds must not exceed the '_off' ones: got heights "

@@ -30,7 +30,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import nnls
 
-from physedit.errors import ParameterError
+from physedit.errors import ParameterError, require_non_negative_fields
 from physedit.motion import rotations
 from physedit.physics.humanoid import Humanoid
 from physedit.physics.tracking.foot_reference import FootReference
@@ -89,9 +89,7 @@ class QPGains:
     placement_limit: float = 0.25
 
     def __post_init__(self) -> None:
-        for name, value in self.__dict__.items():
-            if not value >= 0 or not np.isfinite(value):
-                raise ParameterError(f"qp gain {name} must be a non-negative number, got {value}")
+        require_non_negative_fields(self, "qp gain")
 
 
 class TaskSpaceController:
