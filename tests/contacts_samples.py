@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from physedit.contacts import point_positions
 from physedit.errors import PhyseditWarning
 from physedit.motion import Motion, Skeleton, read_bvh
 
@@ -127,6 +128,30 @@ def synthetic_walk(
     quaternions = np.zeros((plan.frames, 5, 4))
     quaternions[..., 0] = 1.0
     return Motion(skeleton, plan.fps, root, quaternions, joint_translations=local)
+
+
+def tilted(motion: Motion, grade: float) -> Motion:
+    """The synthetic walk with z += grade * x for every joint."""
+    return lifted(motion, lambda x: grade * x)
+
+
+def raised(motion: Motion, start: float, end: float, height: float) -> Motion:
+    """The synthetic walk with z += height for every joint with x in [start, end]."""
+    return lifted(motion, lambda x: np.where((x >= start) & (x <= end), height, 0.0))
+
+
+def lifted(motion: Motion, lift) -> Motion:  # noqa: ANN001
+    """The synthetic walk with z += lift(x) for every joint."""
+    world = point_positions(
+        motion, ["LeftFoot", "LeftToeBase", "RightFoot", "RightToeBase", "Hips"]
+    )
+    world[..., 2] += lift(world[..., 0])
+    local = np.array(motion.joint_translations)
+    root = world[:, 4]
+    local[:, 0] = root
+    local[:, 1], local[:, 2] = world[:, 0] - root, world[:, 1] - world[:, 0]
+    local[:, 3], local[:, 4] = world[:, 2] - root, world[:, 3] - world[:, 2]
+    return motion.with_arrays(root_translation=root, joint_translations=local)
 
 
 class Plane:

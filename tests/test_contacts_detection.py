@@ -6,7 +6,7 @@ import itertools
 
 import numpy as np
 import pytest
-from contacts_samples import CLEARANCE, Plan, Plane, bundled, synthetic_walk
+from contacts_samples import CLEARANCE, Plan, Plane, bundled, raised, synthetic_walk, tilted
 
 from physedit.contacts import (
     ContactThresholds,
@@ -111,7 +111,7 @@ def test_estimated_ground_of_a_tilted_floor_is_one_plane():
     # A floor rising 2 cm per metre (the CMU capture floors tilt about that much): one plane
     # through every footprint, not a staircase of footprint levels 12 mm apart.
     grade = 0.02
-    motion = _tilted(synthetic_walk(Plan(), ground=0.0, noise_m=0.002, seed=6), grade)
+    motion = tilted(synthetic_walk(Plan(), ground=0.0, noise_m=0.002, seed=6), grade)
     ground = detect_contacts(motion).ground
     assert ground.floor is not None and ground.floor.on_floor.all()
     x = np.linspace(-1.0, 4.0, 51)
@@ -125,7 +125,7 @@ def test_estimated_ground_of_a_tilted_floor_is_one_plane():
 def test_estimated_ground_keeps_a_raised_foothold_off_the_floor():
     # One left step lands on a 15 cm block (x in [1.0, 1.5]): the floor plane holds the other
     # steps, the block keeps its own level (as the 03_0x clips' raised ground).
-    motion = _raised(synthetic_walk(Plan(), ground=0.0, noise_m=0.001, seed=7), 1.0, 1.5, 0.15)
+    motion = raised(synthetic_walk(Plan(), ground=0.0, noise_m=0.001, seed=7), 1.0, 1.5, 0.15)
     ground = detect_contacts(motion).ground
     assert ground.floor is not None
     off = ~ground.floor.on_floor
@@ -189,34 +189,10 @@ def test_given_ground_heights_are_measured_from_it():
     plan = Plan()
     level = detect_contacts(synthetic_walk(plan, ground=0.0, noise_m=0.001, seed=4))
     motion = synthetic_walk(plan, ground=0.0, noise_m=0.001, seed=4)
-    sloped = detect_contacts(_tilted(motion, 0.1), ground=Plane(0.0, 0.1))
+    sloped = detect_contacts(tilted(motion, 0.1), ground=Plane(0.0, 0.1))
     for point in POINTS:
         assert sloped.intervals(point) == level.intervals(point)
     assert detect_contacts(motion, ground=0.0).ground.height == 0.0
-
-
-def _tilted(motion, grade: float):
-    """The synthetic walk with z += grade * x for every joint."""
-    return _lifted(motion, lambda x: grade * x)
-
-
-def _raised(motion, start: float, end: float, height: float):
-    """The synthetic walk with z += height for every joint with x in [start, end]."""
-    return _lifted(motion, lambda x: np.where((x >= start) & (x <= end), height, 0.0))
-
-
-def _lifted(motion, lift):
-    """The synthetic walk with z += lift(x) for every joint."""
-    world = point_positions(
-        motion, ["LeftFoot", "LeftToeBase", "RightFoot", "RightToeBase", "Hips"]
-    )
-    world[..., 2] += lift(world[..., 0])
-    local = np.array(motion.joint_translations)
-    root = world[:, 4]
-    local[:, 0] = root
-    local[:, 1], local[:, 2] = world[:, 0] - root, world[:, 1] - world[:, 0]
-    local[:, 3], local[:, 4] = world[:, 2] - root, world[:, 3] - world[:, 2]
-    return motion.with_arrays(root_translation=root, joint_translations=local)
 
 
 def test_thresholds_are_checked():

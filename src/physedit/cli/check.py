@@ -6,7 +6,7 @@ import argparse
 import dataclasses
 
 from physedit.cli.arguments import add_body_mass_option, add_clip_options
-from physedit.cli.common import load_terrain_argument
+from physedit.cli.common import TERRAIN_HELP, load_terrain_argument
 from physedit.errors import ParameterError
 from physedit.motion import read_bvh
 from physedit.physics.catalogue import SPECS, resolve_thresholds
@@ -32,10 +32,7 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
         "penetration, floating, skating, balance and the forces it needs (docs/metrics.md).",
     )
     parser.add_argument("clip", help="BVH file")
-    parser.add_argument(
-        "--terrain",
-        help="a shipped terrain's name (e.g. stairs_up) or a mesh file (default: flat z = 0)",
-    )
+    parser.add_argument("--terrain", help=TERRAIN_HELP)
     parser.add_argument("--json", metavar="M.json", help="write the metrics as JSON")
     parser.add_argument(
         "--junit", metavar="J.xml", help="write JUnit XML, one test case per metric"
@@ -107,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     thresholds = thresholds_from(args)
     resolve_thresholds(thresholds)  # a misspelt metric fails before the clip is read
     motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis)
-    terrain = load_terrain_argument(args.terrain) if args.terrain else None
+    terrain = load_terrain_argument(args.terrain, motion) if args.terrain else None
     report = check(motion, terrain, thresholds=thresholds, body_mass=args.body_mass)
     if args.track:
         report = with_tracking(report, track(motion, terrain, args.controller, body_mass=args.body_mass))

@@ -8,7 +8,7 @@ import sys
 
 from physedit.cli.arguments import add_body_mass_option, add_clip_options
 from physedit.cli.check import SHORTCUTS, thresholds_from
-from physedit.cli.common import load_terrain_argument
+from physedit.cli.common import TERRAIN_HELP, load_terrain_argument
 from physedit.errors import ParameterError
 from physedit.motion import read_bvh, write_bvh
 from physedit.physics.tracking import CONTROLLERS, track
@@ -27,7 +27,7 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
         "on a terrain, and report whether and how well it performs it (docs/tracking.md).",
     )
     parser.add_argument("clip", help="BVH file")
-    parser.add_argument("--terrain", help="a shipped terrain's name (e.g. stairs_up) or a mesh file (default: flat z = 0)")
+    parser.add_argument("--terrain", help=TERRAIN_HELP)
     parser.add_argument("--controller", choices=CONTROLLERS, default=None, help="qp (task-space QP with contact forces), servo (joint-space inverse dynamics) or sampling (slow search); default qp (servo with --residual)")
     parser.add_argument("--residual", action="store_true", help="allow a root residual wrench and report the help needed")
     parser.add_argument("--seed", type=int, default=0, help="seed of the sampler's random offsets (default 0)")
@@ -75,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"-o {args.output} is the input clip; write the simulated motion elsewhere")
     resolve_track_thresholds(thresholds)  # a misspelt metric fails before the clip is read
     motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis)
-    terrain = load_terrain_argument(args.terrain) if args.terrain else None
+    terrain = load_terrain_argument(args.terrain, motion) if args.terrain else None
     bar = None if args.quiet else ProgressBar(f"tracking ({args.controller})")
     try:
         result = track(

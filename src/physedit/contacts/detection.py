@@ -145,4 +145,9 @@ def estimate_ground(
     per_point = np.array([len(p) for p in xy])
     if floor is not None:
         floor = replace(floor, on_floor=np.repeat(floor.on_floor, per_point))
-    return FootprintGround(np.concatenate(xy), np.repeat(levels, per_point), floor)
+    return FootprintGround(
+        np.concatenate(xy),
+        np.repeat(levels, per_point),
+        floor,
+        steps=np.repeat(np.arange(len(steps)), per_point),
+    )

@@ -155,9 +155,18 @@ class FootprintGround:
         xy: Shape (N, 2), footprint positions in [m].
         levels: Shape (N,), the footprints' own sole levels in [m].
         floor: The fitted floor, or None.
+        steps: Shape (N,) int, the step (index into ``ContactPhases.steps``) each footprint point
+            is from, or None: footprints of one place at different levels (a foot held in the air
+            over where it stood) are told apart by it, not by position.
     """
 
-    def __init__(self, xy: np.ndarray, levels: np.ndarray, floor: FloorFit | None = None):
+    def __init__(
+        self,
+        xy: np.ndarray,
+        levels: np.ndarray,
+        floor: FloorFit | None = None,
+        steps: np.ndarray | None = None,
+    ):
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         levels = np.asarray(levels, dtype=float).reshape(-1)
         if xy.shape[0] == 0 or xy.shape[0] != levels.shape[0]:
@@ -166,7 +175,11 @@ class FootprintGround:
             )
         if floor is not None and floor.on_floor.shape != levels.shape:
             raise ParameterError("the floor fit needs one on_floor flag per footprint")
-        self.xy, self.levels, self.floor = xy, levels, floor
+        if steps is not None:
+            steps = np.asarray(steps, dtype=int).reshape(-1)
+            if steps.shape != levels.shape:
+                raise ParameterError("the footprint ground needs one step index per footprint point")
+        self.xy, self.levels, self.floor, self.steps = xy, levels, floor, steps
         self._on_floor = np.zeros(len(levels), dtype=bool) if floor is None else floor.on_floor
         self._tree = cKDTree(xy)
 

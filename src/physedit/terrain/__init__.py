@@ -1,5 +1,7 @@
-"""Terrain: uneven ground as a triangle mesh with exact queries, generators and a MuJoCo twin."""
+"""Terrain: uneven ground as a triangle mesh with exact queries, generators, a clip's captured
+ground and a MuJoCo twin."""
 
+from physedit.terrain.captured import captured_terrain
 from physedit.terrain.generators import (
     DEFAULT_BOUNDS,
     GENERATORS,
@@ -25,6 +27,7 @@ __all__ = [
     "HeightField",
     "Terrain",
     "bumps",
+    "captured_terrain",
     "compose",
     "flat",
     "load_terrain",
