@@ -6,11 +6,16 @@ seconds over wall seconds of the simulation, measured in the same run; the basel
 itself). Each clip is cut to its first --max-seconds so that the run stays bounded on the shared
 2-core machine; the load average is printed with the table because wall time follows it.
 
+With --captured-ground each shared clip is tracked on the ground it was captured on
+(``physedit.terrain.captured_terrain``, built from the whole clip before it is cut) instead of on
+flat z = 0: the 03_0x clips were captured on raised blocks.
+
 Edited walks: each walk (--walks) edited onto each shipped terrain with ``physedit.edit`` (spline
 solver, path laid along +x), then tracked on that terrain's height field.
 
 Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers qp servo sampling] [--max-seconds 6]
-     [--terrains] [--skip-flat] [--walks 02_01-walk 07_01-walk 08_01-walk] [--clips NAME ...]
+     [--terrains] [--skip-flat] [--captured-ground] [--walks 02_01-walk 07_01-walk 08_01-walk]
+     [--clips NAME ...]
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ import numpy as np
 from physedit.errors import PhyseditWarning
 from physedit.motion import read_bvh
 from physedit.physics.tracking import track
+from physedit.terrain import captured_terrain
 
 ROOT = Path(__file__).resolve().parents[1]
 MOCAP = ROOT.parent / "shared" / "mocap"
@@ -60,10 +66,13 @@ def _print(rows: list[dict], title: str) -> None:
               f"median speed {np.median([r['rt'] for r in mine]):.2f}x real time")
 
 
-def _clip(path: Path, max_seconds: float):  # noqa: ANN202
-    motion = read_bvh(path)
+def _cut(motion, max_seconds: float):  # noqa: ANN001, ANN202
     frames = min(motion.num_frames, int(round(max_seconds * motion.fps)) + 1)
     return motion[:frames]
+
+
+def _clip(path: Path, max_seconds: float):  # noqa: ANN202
+    return _cut(read_bvh(path), max_seconds)
 
 
 def main() -> None:
@@ -74,6 +83,10 @@ def main() -> None:
     parser.add_argument("--max-seconds", type=float, default=6.0, help="track at most this much of each clip [s]")
     parser.add_argument("--terrains", action="store_true", help="also track edited walks on the shipped terrains")
     parser.add_argument("--skip-flat", action="store_true", help="skip the shared clips on flat ground")
+    parser.add_argument(
+        "--captured-ground", action="store_true",
+        help="track the shared clips on the ground each was captured on instead of flat z = 0",
+    )
     parser.add_argument("--walks", nargs="+", default=list(WALKS), help="walks to edit onto the terrains")
     args = parser.parse_args()
     warnings.simplefilter("ignore", PhyseditWarning)
@@ -83,12 +96,16 @@ def main() -> None:
         paths = [p for p in paths if p.stem in args.clips]
     rows = []
     for path in paths:
-        motion = _clip(path, args.max_seconds)
+        whole = read_bvh(path)
+        # The ground comes from the whole clip: the cut one lacks the footprints of its later steps.
+        ground = captured_terrain(whole) if args.captured_ground else None
+        motion = _cut(whole, args.max_seconds)
         for controller in args.controllers:
-            rows.append(_row(path.stem, controller, motion))
+            rows.append(_row(path.stem, controller, motion, ground))
             print(f"  done {path.stem} {controller}: {rows[-1]['why'] or 'tracked'} ({rows[-1]['wall_s']:.1f} s)", flush=True)
     if rows:
-        _print(rows, f"Flat ground, first {args.max_seconds:g} s of each clip")
+        where = "Captured ground (each clip's own, rebuilt from its footprints)" if args.captured_ground else "Flat ground"
+        _print(rows, f"{where}, first {args.max_seconds:g} s of each clip")
     if args.terrains:
         from physedit import edit
         from physedit.terrain import shipped
