@@ -67,13 +67,13 @@ class SamplerSettings:
         rotation_weight: Weight of the root orientation angle [1/rad, in metres of joint distance].
     """
 
-    samples: int = 32
+    samples: int = 64
     beam: int = 4
     window: float = 0.1
-    lookahead: float = 0.1
+    lookahead: float = 0.3
     sigma: float = 0.08
     threads: int = 2
-    com_weight: float = 1.0
+    com_weight: float = 3.0
     rotation_weight: float = 0.3
 
     def __post_init__(self) -> None:
