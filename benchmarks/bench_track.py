@@ -15,7 +15,7 @@ solver, path laid along +x), then tracked on that terrain's height field.
 
 Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers qp servo sampling] [--max-seconds 6]
      [--terrains] [--skip-flat] [--captured-ground] [--walks 02_01-walk 07_01-walk 08_01-walk]
-     [--clips NAME ...]
+     [--clips NAME ...] [--samples N]
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ import numpy as np
 
 from physedit.errors import PhyseditWarning
 from physedit.motion import read_bvh
-from physedit.physics.tracking import track
+from physedit.physics.tracking import SamplerSettings, track
 from physedit.terrain import captured_terrain
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,9 +39,9 @@ TERRAINS = ("flat", "bumps", "rough_bumps", "slope", "stairs_up", "stairs_down",
 WALKS = ("02_01-walk", "07_01-walk", "08_01-walk")
 
 
-def _row(label: str, controller: str, motion, terrain=None) -> dict:  # noqa: ANN001
+def _row(label: str, controller: str, motion, terrain=None, sampler: SamplerSettings | None = None) -> dict:  # noqa: ANN001
     started = time.perf_counter()
-    result = track(motion, terrain, controller)
+    result = track(motion, terrain, controller, sampler=sampler)
     wall = time.perf_counter() - started
     fall = result.fall
     return {
@@ -88,7 +88,9 @@ def main() -> None:
         help="track the shared clips on the ground each was captured on instead of flat z = 0",
     )
     parser.add_argument("--walks", nargs="+", default=list(WALKS), help="walks to edit onto the terrains")
+    parser.add_argument("--samples", type=int, help="the sampler's rollouts per window (default: SamplerSettings')")
     args = parser.parse_args()
+    sampler = SamplerSettings() if args.samples is None else SamplerSettings(samples=args.samples)
     warnings.simplefilter("ignore", PhyseditWarning)
     print(f"load average at start: {os.getloadavg()}")
     paths = [] if args.skip_flat else sorted(args.mocap.glob("*.bvh"))
@@ -101,7 +103,7 @@ def main() -> None:
         ground = captured_terrain(whole) if args.captured_ground else None
         motion = _cut(whole, args.max_seconds)
         for controller in args.controllers:
-            rows.append(_row(path.stem, controller, motion, ground))
+            rows.append(_row(path.stem, controller, motion, ground, sampler))
             print(f"  done {path.stem} {controller}: {rows[-1]['why'] or 'tracked'} ({rows[-1]['wall_s']:.1f} s)", flush=True)
     if rows:
         where = "Captured ground (each clip's own, rebuilt from its footprints)" if args.captured_ground else "Flat ground"
@@ -116,7 +118,7 @@ def main() -> None:
             for walk in args.walks:
                 edited = edit(_clip(args.mocap / f"{walk}.bvh", args.max_seconds), terrain).motion
                 for controller in args.controllers:
-                    rows.append(_row(f"{walk} on {name}", controller, edited, terrain))
+                    rows.append(_row(f"{walk} on {name}", controller, edited, terrain, sampler))
                     print(f"  done {walk} on {name} {controller}: {rows[-1]['why'] or 'tracked'}", flush=True)
         _print(rows, "Edited walks on the shipped terrains")
     print(f"\nload average at end: {os.getloadavg()}")
