@@ -111,7 +111,7 @@ def test_sampler_holds_a_standing_pose():
 
 
 def test_sampler_tracks_a_captured_walk_to_its_end():
-    # The bundled CMU walk, whole (2.85 s, five steps): the benchmark's figure is 78 mm. The
+    # The bundled CMU walk, whole (2.85 s, five steps): the benchmark's figure is 66.5 mm. The
     # default settings matter here: with a 0.1 s look-ahead the walk fell at 1.4 s.
     motion = read_bvh(Path(__file__).parent / "data" / "02_01-walk.bvh")
     result = track(motion, controller="sampling")

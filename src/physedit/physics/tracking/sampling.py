@@ -12,8 +12,8 @@ contact-rich motion control"):
   window) to the targets of the legs and trunk, one rollout per survivor keeping the plain nominal;
 - each rollout runs the window plus ``lookahead`` seconds of nominal control; its cost is the
   tracking error at the window's end and at the lookahead's end (mean joint distance, centre of
-  mass distance, root orientation angle), plus ``FALLEN`` once its mean joint distance passes the
-  fall limit;
+  mass distance, root orientation angle), plus ``FALLEN`` once the state falls by any of the
+  fall detector's rules (deviation, a body other than the feet and hands on the ground, root drop);
 - the ``beam`` cheapest windows are kept, and the cheapest path through all windows is the result.
 
 Rollouts run in ``threads`` threads (``mujoco.rollout``); offsets come from ``numpy.random`` with
@@ -48,7 +48,7 @@ _STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
 SUPPORT_DISTANCE = 0.10
 #: Frames a step is widened by on both sides: the reach of the 10 Hz low-pass at 120 fps.
 SUPPORT_SPREAD_FRAMES = 6
-#: Cost added once a rollout's mean joint distance passes the fall limit.
+#: Cost added once a rollout's state has fallen (``failure.FallDetector``).
 FALLEN = 1e6
 
 
@@ -67,11 +67,11 @@ class SamplerSettings:
         rotation_weight: Weight of the root orientation angle [1/rad, in metres of joint distance].
     """
 
-    samples: int = 64
+    samples: int = 128
     beam: int = 4
     window: float = 0.1
     lookahead: float = 0.3
-    sigma: float = 0.08
+    sigma: float = 0.12
     threads: int = 2
     com_weight: float = 3.0
     rotation_weight: float = 0.3
@@ -137,21 +137,27 @@ def nominal_controls(tracking: TrackingModel, reference: Reference, terrain: obj
 
 
 class _Evaluator:
-    """Tracking cost of simulated states against the reference frames."""
+    """Tracking cost of simulated states against the reference frames; a state that falls by any
+    of the detector's rules costs FALLEN more."""
 
-    def __init__(self, tracking: TrackingModel, reference: Reference, settings: SamplerSettings, fall_limit: float):
-        self.tracking, self.reference, self.settings, self.fall_limit = tracking, reference, settings, fall_limit
+    def __init__(self, tracking: TrackingModel, reference: Reference, settings: SamplerSettings, detector: FallDetector):
+        self.tracking, self.reference, self.settings, self.detector = tracking, reference, settings, detector
         self._data = mujoco.MjData(tracking.model)
         self._nq = tracking.model.nq
 
     def cost(self, state: np.ndarray, frame: int) -> float:
-        data = self._data
+        model, data, ref = self.tracking.model, self._data, self.reference
         data.qpos[:] = state[1 : 1 + self._nq]
-        mujoco.mj_kinematics(self.tracking.model, data)
-        mujoco.mj_comPos(self.tracking.model, data)
-        ref = self.reference
-        distance = float(np.linalg.norm(data.xpos[self.tracking.body_ids] - ref.poses.positions[frame], axis=1).mean())
-        if not distance <= self.fall_limit:
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        mujoco.mj_collision(model, data)
+        positions = data.xpos[self.tracking.body_ids]
+        distance = float(np.linalg.norm(positions - ref.poses.positions[frame], axis=1).mean())
+        root_height = float(ref.qpos[frame * ref.frame_steps, 2])
+        fall = self.detector.check(data, positions, ref.poses.positions[frame], root_height, frame, frame / ref.motion.fps)
+        if not np.isfinite(distance):  # a diverged rollout
+            return 2 * FALLEN
+        if fall is not None:
             return FALLEN + distance
         com = float(np.linalg.norm(data.subtree_com[self.tracking.body_ids[0]] - ref.com[frame]))
         angle = float(rotations.angle_between(data.qpos[3:7], ref.qpos[frame * ref.frame_steps, 3:7]))
@@ -174,7 +180,7 @@ def run_sampler(
     sampled = np.isin(
         [tracking.humanoid.segmentation.segments[_joint_of(model, tracking, a)] for a in range(model.nu)], SAMPLED_SEGMENTS
     )
-    evaluator = _Evaluator(tracking, reference, settings, detector.max_mean_deviation)
+    evaluator = _Evaluator(tracking, reference, settings, detector)
     steps = tracking.frame_steps
     fps = reference.motion.fps
     window = max(1, round(settings.window * fps))
