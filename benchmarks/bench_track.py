@@ -1,7 +1,7 @@
 """Physics tracking of every shared clip on flat ground and of edited walks on the shipped terrains.
 
 For each clip and controller: whether the whole clip was tracked, the time tracked (and of how
-much), the global MPJPE over the tracked frames, and the speed as a multiple of real time (simulated
+much), the global and root-relative MPJPE over the tracked frames, and the speed as a multiple of real time (simulated
 seconds over wall seconds of the simulation, measured in the same run; the baseline is real time
 itself). Each clip is cut to its first --max-seconds so that the run stays bounded on the shared
 2-core machine; the load average is printed with the table because wall time follows it.
@@ -46,23 +46,25 @@ def _row(label: str, controller: str, motion, terrain=None, sampler: SamplerSett
     fall = result.fall
     return {
         "clip": label, "controller": controller, "success": fall is None, "tracked_s": result["time_tracked"],
-        "duration_s": motion.duration, "mpjpe_mm": result["mpjpe_global"], "rt": result.meta["real_time_factor"],
+        "duration_s": motion.duration, "mpjpe_mm": result["mpjpe_global"],
+        "relative_mm": result["mpjpe_root_relative"], "rt": result.meta["real_time_factor"],
         "wall_s": wall, "why": "" if fall is None else f"{fall.reason} at {fall.time:.2f} s",
     }
 
 
 def _print(rows: list[dict], title: str) -> None:
     print(f"\n{title}")
-    print(f"{'clip':44s} {'ctrl':8s} {'ok':3s} {'tracked':>15s} {'MPJPE mm':>9s} {'x real time':>11s}  why")
+    print(f"{'clip':44s} {'ctrl':8s} {'ok':3s} {'tracked':>15s} {'MPJPE mm':>9s} {'rel. mm':>9s} {'x real time':>11s}  why")
     for row in rows:
         tracked = f"{row['tracked_s']:.2f}/{row['duration_s']:.2f} s"
         print(f"{row['clip']:44s} {row['controller']:8s} {'yes' if row['success'] else 'no':3s} {tracked:>15s} "
-              f"{row['mpjpe_mm']:9.1f} {row['rt']:11.2f}  {row['why']}")
+              f"{row['mpjpe_mm']:9.1f} {row['relative_mm']:9.1f} {row['rt']:11.2f}  {row['why']}")
     for controller in sorted({row["controller"] for row in rows}):
         mine = [row for row in rows if row["controller"] == controller]
         share = np.mean([row["tracked_s"] / row["duration_s"] for row in mine])
         print(f"  {controller}: {sum(r['success'] for r in mine)}/{len(mine)} tracked to the end, "
-              f"mean tracked share {share:.2f}, median MPJPE {np.median([r['mpjpe_mm'] for r in mine]):.1f} mm, "
+              f"mean tracked share {share:.2f}, median MPJPE {np.median([r['mpjpe_mm'] for r in mine]):.1f} mm "
+              f"(root-relative {np.median([r['relative_mm'] for r in mine]):.1f} mm), "
               f"median speed {np.median([r['rt'] for r in mine]):.2f}x real time")
 
 
