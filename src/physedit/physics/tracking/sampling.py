@@ -153,11 +153,10 @@ class _Evaluator:
         mujoco.mj_collision(model, data)
         positions = data.xpos[self.tracking.body_ids]
         distance = float(np.linalg.norm(positions - ref.poses.positions[frame], axis=1).mean())
-        root_height = float(ref.qpos[frame * ref.frame_steps, 2])
-        fall = self.detector.check(data, positions, ref.poses.positions[frame], root_height, frame, frame / ref.motion.fps)
         if not np.isfinite(distance):  # a diverged rollout
             return 2 * FALLEN
-        if fall is not None:
+        root_height = float(ref.qpos[frame * ref.frame_steps, 2])
+        if self.detector.check(data, positions, ref.poses.positions[frame], root_height, frame, frame / ref.motion.fps) is not None:
             return FALLEN + distance
         com = float(np.linalg.norm(data.subtree_com[self.tracking.body_ids[0]] - ref.com[frame]))
         angle = float(rotations.angle_between(data.qpos[3:7], ref.qpos[frame * ref.frame_steps, 3:7]))
