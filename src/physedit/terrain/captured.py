@@ -110,11 +110,11 @@ def captured_terrain(
             f"{motion.source or 'clip'}: no footprint to rebuild the capture ground from "
             "(no foot ever rests)"
         )
-    levels = _levels(footprints, contacts)
+    balls = np.array([_ball(f)[:2] for f in footprints])  # (N, 2)
+    levels = _levels(footprints, balls, contacts)
     soles = np.array([sole_outline(f, margin_m) for f in footprints])  # (N, 4, 2)
     bare = np.array([sole_outline(f, 0.0) for f in footprints])  # (N, 4, 2)
     swing = _swing_points(motion, contacts)
-    balls = np.array([_ball(f)[:2] for f in footprints])  # (N, 2)
     floor = _floor_plane(contacts.ground, balls, levels, swing)
     standing = _standing(footprints, levels, bare)
     group = _groups(levels, floor, soles, standing)
@@ -173,15 +173,14 @@ def _ball(footprint: Footprint) -> np.ndarray:
     return footprint.position(f"{footprint.foot}_ball")
 
 
-def _levels(footprints: tuple[Footprint, ...], contacts: ContactPhases) -> np.ndarray:
+def _levels(footprints: tuple[Footprint, ...], balls: np.ndarray, contacts: ContactPhases) -> np.ndarray:
     """Shape (N,): each footprint's sole level [m]: the estimate's own level for its step (the
     floor plane's height under the ball where the estimate put the step on the floor), or the
-    contacts' given ground's height under the ball.
+    contacts' given ground's height under the ball. ``balls``: shape (N, 2), the balls' positions [m].
 
     The step is looked up by index, not by the nearest footprint: a foot held in the air right
     over where it stood would take the lower footprint's level."""
     ground = contacts.ground
-    balls = np.array([_ball(f)[:2] for f in footprints])
     if not isinstance(ground, FootprintGround) or ground.steps is None:
         return np.asarray(ground.height_at(balls), dtype=float)
     index = {(step.foot, step.first): k for k, step in enumerate(contacts.steps)}
@@ -310,7 +309,7 @@ def _layout(
     high = np.ceil((used.max(axis=0) + reach_m) / cell_m + 1) * cell_m
     xs = np.arange(low[0], high[0] + cell_m / 2, cell_m)
     ys = np.arange(low[1], high[1] + cell_m / 2, cell_m)
-    centres = np.stack(np.meshgrid((xs[:-1] + xs[1:]) / 2, (ys[:-1] + ys[1:]) / 2), axis=-1)
+    centres = _cell_centres(xs, ys)
     points = centres.reshape(-1, 2)
     # Candidates lowest first, so that among equally near soles the lower ground wins.
     candidates = [0, *sorted(blocks, key=lambda g: levels[group == g].mean())]
@@ -400,11 +399,16 @@ def _carved(
     lowest = minimum_filter(lowest, footprint=disk, mode="constant", cval=np.inf)
     with np.errstate(invalid="ignore"):
         under = lowest < tops[cells] - FLOOR_TOLERANCE_M
-    centres = np.stack(np.meshgrid((xs[:-1] + xs[1:]) / 2, (ys[:-1] + ys[1:]) / 2), axis=-1)
+    centres = _cell_centres(xs, ys)
     for k in np.flatnonzero(group > 0):
         own = _rectangle_distance(centres.reshape(-1, 2), bare[k]).reshape(cells.shape) == 0
         under &= ~(own & (cells == group[k]))
     return np.where(under, 0, cells)
+
+
+def _cell_centres(xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """Shape (ny, nx, 2): the centres [m] of the cells between edges xs (nx + 1,) and ys (ny + 1,)."""
+    return np.stack(np.meshgrid((xs[:-1] + xs[1:]) / 2, (ys[:-1] + ys[1:]) / 2), axis=-1)
 
 
 def _inside_hull(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
