@@ -9,13 +9,13 @@ start speed); a reference that sinks at 2 m/s from 0.5 s on leaves a body standi
 from __future__ import annotations
 
 import functools
-from pathlib import Path
 
 import numpy as np
 import pytest
+from contacts_samples import bundled
 from physics_samples import GRAVITY, rest_pose, shifted, standing, walk
 
-from physedit import forward_kinematics, read_bvh
+from physedit import forward_kinematics
 from physedit.motion import rotations
 from physedit.errors import ParameterError
 from physedit.physics.tracking import SamplerSettings, track
@@ -113,7 +113,7 @@ def test_sampler_holds_a_standing_pose():
 def test_sampler_tracks_a_captured_walk_to_its_end():
     # The bundled CMU walk, whole (2.85 s, five steps): the benchmark's figure is 66.5 mm. The
     # default settings matter here: with a 0.1 s look-ahead the walk fell at 1.4 s.
-    motion = read_bvh(Path(__file__).parent / "data" / "02_01-walk.bvh")
+    motion = bundled("02_01-walk.bvh")
     result = track(motion, controller="sampling")
     assert result.fall is None
     assert result["tracked_share"] == 1.0
