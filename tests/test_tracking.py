@@ -10,15 +10,17 @@ from __future__ import annotations
 
 import functools
 
+import mujoco
 import numpy as np
 import pytest
+from mujoco import rollout
 from contacts_samples import bundled
 from physics_samples import GRAVITY, rest_pose, shifted, standing, walk
 
 from physedit import forward_kinematics
 from physedit.motion import rotations
 from physedit.errors import ParameterError
-from physedit.physics.tracking import SamplerSettings, track
+from physedit.physics.tracking import SamplerSettings, sampling, track
 from physedit.physics.tracking.failure import DEFAULT_MAX_ROOT_DROP
 from physedit.physics.humanoid import build_humanoid
 from physedit.physics.tracking.model import build_tracking_model
@@ -110,15 +112,33 @@ def test_sampler_holds_a_standing_pose():
     assert result["mpjpe_global"] < 20.0
 
 
-def test_sampler_tracks_a_captured_walk_to_its_end():
-    # The bundled CMU walk, whole (2.85 s, five steps): the benchmark's figure is 66.5 mm. The
-    # default settings matter here: with a 0.1 s look-ahead the walk fell at 1.4 s.
+def test_sampler_tracks_a_captured_walk_to_its_end(capfd):
+    # The bundled CMU walk, whole (2.85 s, five steps): the benchmark's figure is 63.0 mm (66.5 mm
+    # with offsets on the trunk too). The default settings matter here: with a 0.1 s look-ahead
+    # the walk fell at 1.4 s.
     motion = bundled("02_01-walk.bvh")
     result = track(motion, controller="sampling")
     assert result.fall is None
     assert result["tracked_share"] == 1.0
-    assert result["mpjpe_global"] < 100.0  # mm
+    assert result["mpjpe_global"] < 80.0  # mm
+    search = result.meta["sampler"]
+    assert search["rollouts"] == 128 * 29  # 29 windows of 0.1 s in 2.85 s
+    assert "unstable" not in capfd.readouterr().err  # diverged rollouts are counted, not printed
 
+
+def test_a_diverged_rollout_is_told_by_its_clock_and_its_warning_is_not_printed(capfd):
+    model = mujoco.MjModel.from_xml_string("<mujoco><worldbody><body><freejoint/><geom size='.1'/></body></worldbody></mujoco>")
+    start = np.zeros((2, mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)))
+    start[:, 0] = 1.0  # time [s]
+    start[:, 3] = 1.0  # identity quaternion
+    start[1, 8] = np.nan  # a velocity
+    before = mujoco.get_mju_user_warning()
+    with sampling._unstable_warnings_silenced():
+        states, _ = rollout.rollout(model, [mujoco.MjData(model)], start, nstep=10)
+    assert "unstable" not in capfd.readouterr().err
+    assert mujoco.get_mju_user_warning() is before
+    kept = sampling._clock_kept(states[:, -1, 0], start[:, 0], 10, model.opt.timestep)
+    assert kept.tolist() == [True, False]
 
 def test_a_body_lying_face_down_fails_by_touching_the_ground():
     pose = rest_pose(walk(), frames=60)
@@ -142,5 +162,7 @@ def test_bad_parameters_are_refused():
         track(standing(), controller="sampling", residual=True)
     with pytest.raises(ParameterError, match="samples"):
         SamplerSettings(samples=2, beam=4)
+    with pytest.raises(ParameterError, match="sigma"):
+        SamplerSettings(trunk_sigma=-0.1)
     with pytest.raises(ParameterError, match="tracking metric"):
         track(standing()[:10], thresholds={"mpjpe": 1.0})

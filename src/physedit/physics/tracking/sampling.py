@@ -8,21 +8,33 @@ falls within a second of walking; the sampler keeps it up (Liu et al. 2010, "Sam
 contact-rich motion control"):
 
 - the clip is cut into windows of ``window`` seconds; ``beam`` simulated states survive each;
-- from the survivors, ``samples`` rollouts add Gaussian offsets (``sigma`` [rad], constant over the
-  window) to the targets of the legs and trunk, one rollout per survivor keeping the plain nominal;
+- from the survivors, ``samples`` rollouts add Gaussian offsets (``sigma``, ``trunk_sigma`` [rad], constant over the
+  window) to the targets of the legs (and of the trunk, with ``trunk_sigma``), one rollout per
+  survivor keeping the plain nominal;
 - each rollout runs the window plus ``lookahead`` seconds of nominal control; its cost is the
   tracking error at the window's end and at the lookahead's end (mean joint distance, centre of
-  mass distance, root orientation angle), plus ``FALLEN`` once the state falls by any of the
-  fall detector's rules (deviation, a body other than the feet and hands on the ground, root drop);
-- the ``beam`` cheapest windows are kept, and the cheapest path through all windows is the result.
+  mass distance, root orientation angle), plus ``FALLEN`` if the state falls by any of the
+  fall detector's rules (deviation, a body other than the feet and hands on the ground, root drop)
+  at any frame of the window or at the lookahead's end;
+- the ``beam`` cheapest paths are kept, those that have not fallen (in a window, not a look-ahead)
+  first, and the first of them after the last window is the result.
 
 Rollouts run in ``threads`` threads (``mujoco.rollout``); offsets come from ``numpy.random`` with
 the run's seed, and every rollout starts from a zero warm start, so a seed gives one result.
+
+Some sampled offsets throw the body so hard that MuJoCo's integration diverges; MuJoCo then resets
+that rollout's data to the model's rest state (time 0) and goes on. Such a rollout is told by its
+clock and costs twice ``FALLEN`` (``SamplerStats.diverged`` counts them); MuJoCo's "simulation is
+unstable" warnings are silenced while the sampler runs, and any other MuJoCo warning is re-issued
+as a ``PhyseditWarning``.
 """
 
 from __future__ import annotations
 
+import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import Iterator
 
 import mujoco
 import numpy as np
@@ -30,7 +42,7 @@ from mujoco import rollout
 from scipy.ndimage import maximum_filter1d
 
 from physedit.contacts import detect_contacts
-from physedit.errors import ParameterError
+from physedit.errors import ParameterError, PhyseditWarning
 from physedit.motion import rotations
 from physedit.physics.dynamics import inverse_dynamics
 from physedit.physics.ground import resolve_ground, surface_query
@@ -41,8 +53,15 @@ from physedit.physics.tracking.reference import Reference
 from physedit.physics.tracking.model import TrackingModel
 from physedit.physics.tracking.simulate import Progress, initial_state
 
-#: Segments whose joints get sampled offsets.
-SAMPLED_SEGMENTS = ("thigh", "shank", "foot", "lower_trunk", "middle_trunk", "upper_trunk")
+#: Segments whose joints get sampled offsets of ``SamplerSettings.sigma``.
+LEG_SEGMENTS = ("thigh", "shank", "foot")
+#: Segments whose joints get sampled offsets of ``SamplerSettings.trunk_sigma`` (none by default:
+#: offsets of 0.12 rad there kept the same walks up but tilted the upper body, and the
+#: root-relative MPJPE rose by 4-36 mm on 4 test walks).
+TRUNK_SEGMENTS = ("lower_trunk", "middle_trunk", "upper_trunk")
+#: Simulation step aimed at [s]: two steps per 120 fps frame, which halves the rollouts' cost and
+#: tracked the same test walks with as small an error as the 2 ms step of the other controllers.
+SAMPLER_TIMESTEP = 0.004
 _STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
 #: A sole point of a foot in a step pushes when at most this far above the surface [m] (the check's).
 SUPPORT_DISTANCE = 0.10
@@ -61,7 +80,8 @@ class SamplerSettings:
         beam: States kept after each window.
         window: Window length [s].
         lookahead: Nominal control simulated after the window to judge it [s].
-        sigma: Standard deviation of the target offsets [rad].
+        sigma: Standard deviation of the target offsets of the legs' joints [rad].
+        trunk_sigma: Standard deviation of the target offsets of the trunk's joints [rad].
         threads: Rollout threads.
         com_weight: Weight of the centre of mass distance in the cost (per metre, like the joints').
         rotation_weight: Weight of the root orientation angle [1/rad, in metres of joint distance].
@@ -72,6 +92,7 @@ class SamplerSettings:
     window: float = 0.1
     lookahead: float = 0.3
     sigma: float = 0.12
+    trunk_sigma: float = 0.0
     threads: int = 2
     com_weight: float = 3.0
     rotation_weight: float = 0.3
@@ -81,8 +102,40 @@ class SamplerSettings:
             raise ParameterError(
                 f"sampler needs samples >= beam >= 1 and threads >= 1, got {self.samples}, {self.beam}, {self.threads}"
             )
-        if not self.window > 0 or self.lookahead < 0 or self.sigma < 0:
-            raise ParameterError(f"sampler window must be > 0 s, lookahead and sigma >= 0, got {self}")
+        if not self.window > 0 or self.lookahead < 0 or self.sigma < 0 or self.trunk_sigma < 0:
+            raise ParameterError(f"sampler window must be > 0 s, lookahead, sigma and trunk_sigma >= 0, got {self}")
+
+
+@dataclass(frozen=True)
+class SamplerStats:
+    """What the search did.
+
+    Attributes:
+        rollouts: Rollouts simulated.
+        diverged: Rollouts whose integration diverged (MuJoCo's "simulation is unstable" warning).
+    """
+
+    rollouts: int
+    diverged: int
+
+
+@contextmanager
+def _unstable_warnings_silenced() -> Iterator[None]:
+    """Drop MuJoCo's "simulation is unstable" warnings; re-issue the others when done."""
+    others = []
+
+    def handler(message: str) -> None:  # called from the rollout threads, holding the GIL
+        if "simulation is unstable" not in message:
+            others.append(message)
+
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(handler)
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
+        for message in dict.fromkeys(others):
+            warnings.warn(f"MuJoCo: {message}", PhyseditWarning, stacklevel=3)
 
 
 @dataclass(frozen=True, eq=False)
@@ -91,6 +144,7 @@ class _Node:
 
     state: np.ndarray
     cost: float
+    fell: bool  # the path to here has fallen (its windows, not a look-ahead)
     parent: "_Node | None"
     frame_states: np.ndarray  # (W, nstate) at the window's frames
     frame_controls: np.ndarray  # (W, nu) control of the step ending at each frame
@@ -146,28 +200,40 @@ class _Evaluator:
         self._nq = tracking.model.nq
 
     def cost(self, state: np.ndarray, frame: int) -> float:
-        model, data, ref = self.tracking.model, self._data, self.reference
-        data.qpos[:] = state[1 : 1 + self._nq]
-        mujoco.mj_kinematics(model, data)
-        mujoco.mj_comPos(model, data)
-        mujoco.mj_collision(model, data)
-        positions = data.xpos[self.tracking.body_ids]
+        """Tracking cost of ``state`` against reference frame ``frame``, FALLEN more if it has fallen."""
+        positions = self._pose(state)
+        ref, data = self.reference, self._data
         distance = float(np.linalg.norm(positions - ref.poses.positions[frame], axis=1).mean())
-        if not np.isfinite(distance):  # a diverged rollout
-            return 2 * FALLEN
-        root_height = float(ref.qpos[frame * ref.frame_steps, 2])
-        if self.detector.check(data, positions, ref.poses.positions[frame], root_height, frame, frame / ref.motion.fps) is not None:
+        if self._fall(positions, frame) is not None:
             return FALLEN + distance
         com = float(np.linalg.norm(data.subtree_com[self.tracking.body_ids[0]] - ref.com[frame]))
         angle = float(rotations.angle_between(data.qpos[3:7], ref.qpos[frame * ref.frame_steps, 3:7]))
         return distance + self.settings.com_weight * com + self.settings.rotation_weight * angle
 
+    def fallen(self, state: np.ndarray, frame: int) -> bool:
+        """Whether ``state`` has fallen at reference frame ``frame``."""
+        return self._fall(self._pose(state), frame) is not None
+
+    def _pose(self, state: np.ndarray) -> np.ndarray:
+        """Shape (J, 3): the joint positions of ``state``, with its contacts collided."""
+        model, data = self.tracking.model, self._data
+        data.qpos[:] = state[1 : 1 + self._nq]
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        mujoco.mj_collision(model, data)
+        return data.xpos[self.tracking.body_ids]
+
+    def _fall(self, positions: np.ndarray, frame: int) -> Fall | None:
+        ref = self.reference
+        root_height = float(ref.qpos[frame * ref.frame_steps, 2])
+        return self.detector.check(self._data, positions, ref.poses.positions[frame], root_height, frame, frame / ref.motion.fps)
+
 
 def run_sampler(
     tracking: TrackingModel, reference: Reference, detector: FallDetector, settings: SamplerSettings, seed: int,
     progress: Progress | None = None, stop_at_fall: bool = True, terrain: object | None = None,
-) -> tuple[Recording, Fall | None]:
-    """Search the clip window by window; returns the records of the best path and its first fall.
+) -> tuple[Recording, Fall | None, SamplerStats]:
+    """Search the clip window by window; returns the records of the best path, its first fall and the search's stats.
 
     ``terrain`` (None: the plane z = 0) is where the feedforward's contact forces push.
     """
@@ -176,9 +242,8 @@ def run_sampler(
     model = tracking.model
     rng = np.random.default_rng(seed)
     nominal = nominal_controls(tracking, reference, terrain)
-    sampled = np.isin(
-        [tracking.humanoid.segmentation.segments[_joint_of(model, tracking, a)] for a in range(model.nu)], SAMPLED_SEGMENTS
-    )
+    segments = [tracking.humanoid.segmentation.segments[_joint_of(model, tracking, a)] for a in range(model.nu)]
+    spread = settings.sigma * np.isin(segments, LEG_SEGMENTS) + settings.trunk_sigma * np.isin(segments, TRUNK_SEGMENTS)
     evaluator = _Evaluator(tracking, reference, settings, detector)
     steps = tracking.frame_steps
     fps = reference.motion.fps
@@ -188,17 +253,18 @@ def run_sampler(
     initial_state(start, model, reference)
     state = np.zeros(mujoco.mj_stateSize(model, _STATE))
     mujoco.mj_getState(model, start, state, _STATE)
-    first = _Node(state, 0.0, None, state[None], np.zeros((1, model.nu)))
+    first = _Node(state, 0.0, False, None, state[None], np.zeros((1, model.nu)))
     beam = [first]
     datas = [mujoco.MjData(model) for _ in range(settings.threads)]
     last_frame = reference.num_frames - 1
-    with rollout.Rollout(nthread=settings.threads) as pool:
+    rollouts = diverged = 0
+    with rollout.Rollout(nthread=settings.threads) as pool, _unstable_warnings_silenced():
         for frame0 in range(0, last_frame, window):
             frame1 = min(frame0 + window, last_frame)
             frame2 = min(frame1 + lookahead, last_frame)
             count = (frame2 - frame0) * steps
             parents = [beam[i % len(beam)] for i in range(settings.samples)]
-            offsets = rng.normal(0.0, settings.sigma, (settings.samples, model.nu)) * sampled
+            offsets = rng.normal(0.0, 1.0, (settings.samples, model.nu)) * spread
             offsets[: len(beam)] = 0.0  # each survivor also tries the plain nominal
             controls = np.repeat(nominal[frame0 * steps : frame0 * steps + count][None], settings.samples, axis=0)
             controls[:, : (frame1 - frame0) * steps] += offsets[:, None, :]
@@ -207,20 +273,40 @@ def run_sampler(
                 initial_warmstart=np.zeros((settings.samples, model.nv)),
             )
             window_end = (frame1 - frame0) * steps - 1
-            at_end = np.array([evaluator.cost(s[window_end], frame1) for s in states])
-            ahead = np.array([evaluator.cost(s[-1], frame2) if frame2 > frame1 else 0.0 for s in states])
-            costs = np.array([p.cost for p in parents]) + at_end + ahead
-            order = np.argsort(costs, kind="stable")[: settings.beam]
+            start_time = np.array([p.state[0] for p in parents])
+            sound_at_end = _clock_kept(states[:, window_end, 0], start_time, window_end + 1, model.opt.timestep)
+            sound_ahead = _clock_kept(states[:, -1, 0], start_time, count, model.opt.timestep)
             frame_rows = np.arange(1, frame1 - frame0 + 1) * steps - 1
+            at_end = np.array([evaluator.cost(s[window_end], frame1) for s in states])
+            # The records are checked for falls at every frame, so the search checks the window's frames too.
+            fell_within = np.array([
+                any(evaluator.fallen(s[row], frame0 + k + 1) for k, row in enumerate(frame_rows[:-1])) for s in states
+            ])
+            at_end[fell_within] += FALLEN
+            ahead = np.array([evaluator.cost(s[-1], frame2) if frame2 > frame1 else 0.0 for s in states])
+            at_end[~sound_at_end] = ahead[~sound_ahead] = 2 * FALLEN
+            rollouts += settings.samples
+            diverged += int(np.count_nonzero(~sound_ahead))
+            costs = np.array([p.cost for p in parents]) + at_end + ahead
+            path_fell = np.array([p.fell for p in parents]) | (at_end >= FALLEN)
+            # Paths that have not fallen first: a look-ahead's fall costs FALLEN too, and it is inherited.
+            order = np.lexsort((costs, path_fell))[: settings.beam]
             beam = [
-                _Node(states[i, window_end], float(costs[i]), parents[i], states[i, frame_rows], controls[i, frame_rows])
+                _Node(states[i, window_end], float(costs[i]), bool(path_fell[i]), parents[i],
+                      states[i, frame_rows], controls[i, frame_rows])
                 for i in order
             ]
             if progress is not None:
                 progress(frame1 + 1, reference.num_frames)
-            if at_end[order[0]] >= FALLEN and stop_at_fall:
-                break  # the best rollout fell within the window: the path ends in that fall
-    return _record(tracking, reference, detector, beam[0], stop_at_fall)
+            if stop_at_fall and all(node.fell for node in beam):
+                break  # every surviving path has fallen, in this window or before
+    recording, fall = _record(tracking, reference, detector, beam[0], stop_at_fall)
+    return recording, fall, SamplerStats(rollouts, diverged)
+
+
+def _clock_kept(times: np.ndarray, start: np.ndarray, steps: int, timestep: float) -> np.ndarray:
+    """Shape (N,): which rollouts' times (N,) are ``steps`` steps past their start (N,): those that never diverged."""
+    return np.abs(times - start - steps * timestep) < 0.5 * timestep
 
 
 def _joint_of(model: mujoco.MjModel, tracking: TrackingModel, actuator: int) -> int:

@@ -24,7 +24,7 @@ from physedit.physics.tracking.model import DEFAULT_TIMESTEP, build_tracking_mod
 from physedit.physics.tracking.reference import DEFAULT_LOWPASS_HZ, build_reference
 from physedit.physics.tracking.export import simulated_motion
 from physedit.physics.tracking.result import TrackResult
-from physedit.physics.tracking.sampling import SamplerSettings, run_sampler
+from physedit.physics.tracking.sampling import SAMPLER_TIMESTEP, SamplerSettings, run_sampler
 from physedit.physics.tracking.foot_reference import build_foot_reference
 from physedit.physics.tracking.qp import MIN_INERTIA, QPGains, TaskSpaceController, toe_joints
 from physedit.physics.tracking.servo import InverseDynamicsServo, ServoGains
@@ -46,7 +46,7 @@ def track(
     qp_gains: QPGains | None = None,
     sampler: SamplerSettings | None = None,
     thresholds: dict | None = None,
-    timestep: float = DEFAULT_TIMESTEP,
+    timestep: float | None = None,
     lowpass_hz: float | None = DEFAULT_LOWPASS_HZ,
     progress: Progress | None = None,
     stop_at_fall: bool = True,
@@ -64,7 +64,8 @@ def track(
         gains: Servo gains (defaults: ``ServoGains()``).
         sampler: Sampler settings (defaults: ``SamplerSettings()``).
         thresholds: Overrides of the tracking metrics' thresholds (name -> value, None: report only).
-        timestep: Simulation step aimed at [s] (the actual one divides the frame time).
+        timestep: Simulation step aimed at [s] (the actual one divides the frame time); None: 2 ms
+            (``DEFAULT_TIMESTEP``) for qp and servo, 4 ms (``SAMPLER_TIMESTEP``) for the sampler.
         lowpass_hz: Cut-off of the reference velocities' and accelerations' low-pass [Hz].
         progress: Called as progress(frames_done, frames_total).
         stop_at_fall: End the simulation at the first fall.
@@ -81,6 +82,8 @@ def track(
     started = time.perf_counter()
     humanoid = humanoid or build_humanoid(motion.skeleton, body_mass)
     actuators = "position" if controller == "sampling" else "motor"
+    if timestep is None:
+        timestep = SAMPLER_TIMESTEP if controller == "sampling" else DEFAULT_TIMESTEP
     # The task-space controller stands on rigid feet: a free toe, light and torque-driven, is unstable under it.
     weld = toe_joints(humanoid) if controller == "qp" else ()
     tracking = build_tracking_model(
@@ -98,7 +101,7 @@ def track(
         servo = InverseDynamicsServo(tracking, reference, gains or ServoGains(), residual)
         recording, fall = run_servo(servo, detector, progress, stop_at_fall)
     else:
-        recording, fall = run_sampler(
+        recording, fall, search = run_sampler(
             tracking, reference, detector, sampler or SamplerSettings(), seed, progress, stop_at_fall, terrain
         )
     simulated = time.perf_counter()
@@ -119,6 +122,7 @@ def track(
         "welded_joints": list(tracking.welded),
         "fall": None if fall is None else {"frame": fall.frame, "time_s": fall.time, "reason": fall.reason, "detail": fall.detail},
         "real_time_factor": sim_seconds / (simulated - built) if simulated > built else float("inf"),
+        "sampler": None if controller != "sampling" else {"rollouts": search.rollouts, "diverged_rollouts": search.diverged},
         "seconds": {"setup": built - started, "simulation": simulated - built, "metrics": time.perf_counter() - simulated},
     }
     return TrackResult(simulated_motion(recording.qpos, tracking, motion), metrics, fall, series, meta)
