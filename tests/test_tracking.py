@@ -75,15 +75,24 @@ def test_hovering_reference_fails_when_free_fall_takes_the_root_too_low():
     assert result.motion.num_frames == result.fall.frame + 1
 
 
-def test_reference_walking_into_the_ground_fails_at_half_a_metre():
+@pytest.mark.parametrize("controller", ["servo", "sampling"])
+def test_reference_walking_into_the_ground_fails_at_half_a_metre(controller):
     motion = standing()
     times = np.arange(motion.num_frames) / motion.fps
     sink = np.zeros((motion.num_frames, 3))
     sink[:, 2] = -2.0 * np.clip(times - 0.5, 0.0, None)
-    result = track(shifted(motion, sink), controller="servo")
+    result = track(shifted(motion, sink), controller=controller, sampler=QUICK)
     assert result.fall is not None and result.fall.reason == "deviation"
-    # The body stays on the ground; the reference is 0.5 m below it at 0.75 s.
-    assert result.fall.time == pytest.approx(0.75, abs=2.5 / motion.fps)
+    # The body stays on the ground; the reference is 0.5 m below it at 0.75 s. The sampler's
+    # search crouches after it (0.2 m of crouch buys 0.1 s), and stops in the window where every
+    # path it keeps has fallen.
+    if controller == "servo":
+        assert result.fall.time == pytest.approx(0.75, abs=2.5 / motion.fps)
+    else:
+        assert 0.75 - 2.5 / motion.fps <= result.fall.time <= 0.85
+        windows = int(np.ceil(result.fall.time / QUICK.window)) + 1
+        assert motion.duration > 1.5 * windows * QUICK.window
+        assert result.meta["sampler"]["rollouts"] <= QUICK.samples * windows
 
 
 def test_residual_mode_holds_a_hovering_body_with_its_weight():
