@@ -5,6 +5,8 @@ much), the global and root-relative MPJPE over the tracked frames, and the speed
 seconds over wall seconds of the simulation, measured in the same run; the baseline is real time
 itself). Each clip is cut to its first --max-seconds so that the run stays bounded on the shared
 2-core machine; the load average is printed with the table because wall time follows it.
+The sampler's outcome on one clip is chaotic in its seed (and in any setting): --seeds N tracks
+each clip with seeds 0..N-1, one row each, so that the summary counts a share of runs.
 
 With --captured-ground each shared clip is tracked on the ground it was captured on
 (``physedit.terrain.captured_terrain``, built from the whole clip before it is cut) instead of on
@@ -15,7 +17,7 @@ solver, path laid along +x), then tracked on that terrain's height field.
 
 Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers qp servo sampling] [--max-seconds 6]
      [--terrains] [--skip-flat] [--captured-ground] [--walks 02_01-walk 07_01-walk 08_01-walk]
-     [--clips NAME ...] [--samples N]
+     [--clips NAME ...] [--samples N] [--seeds N]
 """
 
 from __future__ import annotations
@@ -39,9 +41,16 @@ TERRAINS = ("flat", "bumps", "rough_bumps", "slope", "stairs_up", "stairs_down",
 WALKS = ("02_01-walk", "07_01-walk", "08_01-walk")
 
 
-def _row(label: str, controller: str, motion, terrain=None, sampler: SamplerSettings | None = None) -> dict:  # noqa: ANN001
+def _rows(label: str, controller: str, motion, terrain, sampler: SamplerSettings, seeds: int) -> list[dict]:  # noqa: ANN001
+    """One row per seed for the sampler (its outcome is chaotic in the seed), one for the deterministic controllers."""
+    if controller != "sampling" or seeds == 1:
+        return [_row(label, controller, motion, terrain, sampler)]
+    return [_row(f"{label} seed {seed}", controller, motion, terrain, sampler, seed) for seed in range(seeds)]
+
+
+def _row(label: str, controller: str, motion, terrain=None, sampler: SamplerSettings | None = None, seed: int = 0) -> dict:  # noqa: ANN001
     started = time.perf_counter()
-    result = track(motion, terrain, controller, sampler=sampler)
+    result = track(motion, terrain, controller, seed=seed, sampler=sampler)
     wall = time.perf_counter() - started
     fall = result.fall
     return {
@@ -62,7 +71,7 @@ def _print(rows: list[dict], title: str) -> None:
     for controller in sorted({row["controller"] for row in rows}):
         mine = [row for row in rows if row["controller"] == controller]
         share = np.mean([row["tracked_s"] / row["duration_s"] for row in mine])
-        print(f"  {controller}: {sum(r['success'] for r in mine)}/{len(mine)} tracked to the end, "
+        print(f"  {controller}: {sum(r['success'] for r in mine)}/{len(mine)} runs tracked to the end, "
               f"mean tracked share {share:.2f}, median MPJPE {np.median([r['mpjpe_mm'] for r in mine]):.1f} mm "
               f"(root-relative {np.median([r['relative_mm'] for r in mine]):.1f} mm), "
               f"median speed {np.median([r['rt'] for r in mine]):.2f}x real time")
@@ -91,7 +100,10 @@ def main() -> None:
     )
     parser.add_argument("--walks", nargs="+", default=list(WALKS), help="walks to edit onto the terrains")
     parser.add_argument("--samples", type=int, help="the sampler's rollouts per window (default: SamplerSettings')")
+    parser.add_argument("--seeds", type=int, default=1, help="track with the sampler's seeds 0..N-1, one row each (default 1)")
     args = parser.parse_args()
+    if args.seeds < 1:
+        parser.error("--seeds must be at least 1")
     sampler = SamplerSettings() if args.samples is None else SamplerSettings(samples=args.samples)
     warnings.simplefilter("ignore", PhyseditWarning)
     print(f"load average at start: {os.getloadavg()}")
@@ -105,8 +117,9 @@ def main() -> None:
         ground = captured_terrain(whole) if args.captured_ground else None
         motion = _cut(whole, args.max_seconds)
         for controller in args.controllers:
-            rows.append(_row(path.stem, controller, motion, ground, sampler))
-            print(f"  done {path.stem} {controller}: {rows[-1]['why'] or 'tracked'} ({rows[-1]['wall_s']:.1f} s)", flush=True)
+            for row in _rows(path.stem, controller, motion, ground, sampler, args.seeds):
+                rows.append(row)
+                print(f"  done {row['clip']} {controller}: {row['why'] or 'tracked'} ({row['wall_s']:.1f} s)", flush=True)
     if rows:
         where = "Captured ground (each clip's own, rebuilt from its footprints)" if args.captured_ground else "Flat ground"
         _print(rows, f"{where}, first {args.max_seconds:g} s of each clip")
@@ -120,8 +133,9 @@ def main() -> None:
             for walk in args.walks:
                 edited = edit(_clip(args.mocap / f"{walk}.bvh", args.max_seconds), terrain).motion
                 for controller in args.controllers:
-                    rows.append(_row(f"{walk} on {name}", controller, edited, terrain, sampler))
-                    print(f"  done {walk} on {name} {controller}: {rows[-1]['why'] or 'tracked'}", flush=True)
+                    for row in _rows(f"{walk} on {name}", controller, edited, terrain, sampler, args.seeds):
+                        rows.append(row)
+                        print(f"  done {row['clip']} {controller}: {row['why'] or 'tracked'}", flush=True)
         _print(rows, "Edited walks on the shipped terrains")
     print(f"\nload average at end: {os.getloadavg()}")
 
