@@ -17,6 +17,7 @@ import numpy as np
 
 from physedit.errors import ParameterError
 from physedit.physics.tracking.model import TrackingModel
+from physedit.physics.tracking.reference import Reference
 
 #: PHC's termination distance [m].
 DEFAULT_MAX_MEAN_DEVIATION = 0.5
@@ -84,6 +85,13 @@ class FallDetector:
         if drop > self.max_root_drop:
             return Fall(frame, time, "root_drop", f"root {drop:.3f} m below the reference's > {self.max_root_drop} m")
         return None
+
+    def check_frame(self, data: mujoco.MjData, positions: np.ndarray, reference: Reference, frame: int) -> Fall | None:
+        """``check`` against reference frame ``frame`` of ``reference``."""
+        return self.check(
+            data, positions, reference.poses.positions[frame], float(reference.qpos[frame * reference.frame_steps, 2]),
+            frame, frame / reference.motion.fps,
+        )
 
     def _touching_geom(self, data: mujoco.MjData) -> int | None:
         """A geom other than a foot's or a hand's in contact with the ground, or None."""

@@ -8,9 +8,9 @@ falls within a second of walking; the sampler keeps it up (Liu et al. 2010, "Sam
 contact-rich motion control"):
 
 - the clip is cut into windows of ``window`` seconds; ``beam`` simulated states survive each;
-- from the survivors, ``samples`` rollouts add Gaussian offsets (``sigma``, ``trunk_sigma`` [rad], constant over the
-  window) to the targets of the legs (and of the trunk, with ``trunk_sigma``), one rollout per
-  survivor keeping the plain nominal;
+- from the survivors, ``samples`` rollouts add Gaussian offsets (``sigma`` [rad], constant over the
+  window) to the targets of the legs (and ``trunk_sigma`` to the trunk's), one rollout per survivor
+  keeping the plain nominal;
 - each rollout runs the window plus ``lookahead`` seconds of nominal control; its cost is the
   tracking error at the window's end and at the lookahead's end (mean joint distance, centre of
   mass distance, root orientation angle), plus ``FALLEN`` if the state falls by any of the
@@ -204,29 +204,24 @@ class _Evaluator:
         positions = self._pose(state)
         ref, data = self.reference, self._data
         distance = float(np.linalg.norm(positions - ref.poses.positions[frame], axis=1).mean())
-        if self._fall(positions, frame) is not None:
+        if self.detector.check_frame(data, positions, ref, frame) is not None:
             return FALLEN + distance
+        mujoco.mj_comPos(self.tracking.model, data)  # subtree_com; the fall checks need none of it
         com = float(np.linalg.norm(data.subtree_com[self.tracking.body_ids[0]] - ref.com[frame]))
         angle = float(rotations.angle_between(data.qpos[3:7], ref.qpos[frame * ref.frame_steps, 3:7]))
         return distance + self.settings.com_weight * com + self.settings.rotation_weight * angle
 
     def fallen(self, state: np.ndarray, frame: int) -> bool:
         """Whether ``state`` has fallen at reference frame ``frame``."""
-        return self._fall(self._pose(state), frame) is not None
+        return self.detector.check_frame(self._data, self._pose(state), self.reference, frame) is not None
 
     def _pose(self, state: np.ndarray) -> np.ndarray:
         """Shape (J, 3): the joint positions of ``state``, with its contacts collided."""
         model, data = self.tracking.model, self._data
         data.qpos[:] = state[1 : 1 + self._nq]
         mujoco.mj_kinematics(model, data)
-        mujoco.mj_comPos(model, data)
         mujoco.mj_collision(model, data)
         return data.xpos[self.tracking.body_ids]
-
-    def _fall(self, positions: np.ndarray, frame: int) -> Fall | None:
-        ref = self.reference
-        root_height = float(ref.qpos[frame * ref.frame_steps, 2])
-        return self.detector.check(self._data, positions, ref.poses.positions[frame], root_height, frame, frame / ref.motion.fps)
 
 
 def run_sampler(
@@ -331,10 +326,7 @@ def _record(tracking: TrackingModel, reference: Reference, detector: FallDetecto
     for frame, (state, control) in enumerate(zip(states, controls)):
         positions = recorder.add(state[1 : 1 + nq], state[1 + nq : 1 + nq + nv], control)
         if frame and fall is None:
-            fall = detector.check(
-                recorder.data, positions, reference.poses.positions[frame],
-                float(reference.qpos[frame * reference.frame_steps, 2]), frame, frame / reference.motion.fps,
-            )
+            fall = detector.check_frame(recorder.data, positions, reference, frame)
             if fall is not None and stop_at_fall:
                 break
     return recorder.finish(), fall

@@ -52,10 +52,7 @@ def run_servo(
         if progress is not None:
             progress(frame + 1, reference.num_frames)
         if fall is None:
-            fall = detector.check(
-                recorder.data, positions, reference.poses.positions[frame], float(reference.qpos[frame * steps, 2]),
-                frame, frame / reference.motion.fps,
-            )
+            fall = detector.check_frame(recorder.data, positions, reference, frame)
             if fall is not None and stop_at_fall:
                 break
     return recorder.finish(), fall
