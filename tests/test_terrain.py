@@ -88,6 +88,20 @@ def test_slope_closed_form():
     )
 
 
+def test_plane_of_a_planar_top_surface():
+    point, normal = slope(10.0).plane
+    np.testing.assert_allclose(normal, [-np.sin(np.radians(10)), 0, np.cos(np.radians(10))], atol=1e-12)
+    np.testing.assert_allclose(point[2], slope(10.0).height_at(point[:2]), atol=1e-12)
+    point, normal = flat(bounds=[[1.0, 2.0], [3.0, 6.0]]).plane
+    np.testing.assert_allclose(point, [2.0, 4.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(normal, [0, 0, 1], atol=1e-15)
+    # A ramp between level ends is not one plane; nor a grid with a single vertex raised by 0.1 mm.
+    assert slope(10.0, direction_deg=30.0, length=4.0).plane is None
+    heights = np.zeros((5, 5))
+    heights[4, 4] = 1e-4
+    assert Terrain(grid_mesh(np.arange(5.0), np.arange(5.0), heights)).plane is None
+
+
 def test_turned_ramp_closed_form():
     terrain = slope(10.0, direction_deg=30.0, length=4.0)
     rng = np.random.default_rng(3)

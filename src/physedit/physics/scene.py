@@ -1,5 +1,9 @@
 """A scene: the humanoid on the ground (a terrain's height field, or a plane), with a sky, lights and a camera.
 
+A terrain whose top surface is one plane (``Terrain.plane``: the shipped flat terrain and slope, a
+captured floor without blocks) becomes a MuJoCo plane in that plane's pose: exact, and cheaper to
+collide with than a height field.
+
 The ground geom collides with the humanoid's geoms (ground contype 0, conaffinity 1; body geoms the
 reverse), has friction ``friction`` and the default soft contact. The camera "side" follows the
 humanoid's centre of mass from its right side (looking along +y, terrains run along +x); render with
@@ -11,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import mujoco
+import numpy as np
 
 from physedit.physics.humanoid import Humanoid
 
@@ -52,7 +57,8 @@ def build_scene(
 
     Args:
         humanoid: The humanoid.
-        terrain: A ``physedit.terrain.Terrain``; None for a plane at ``ground_height``.
+        terrain: A ``physedit.terrain.Terrain`` (a plane geom if it is planar, else its height
+            field); None for a level plane at ``ground_height``.
         ground_height: Height of the plane when there is no terrain [m].
         hfield_resolution: Height-field sample spacing [m].
         friction: Sliding friction coefficient of the ground.
@@ -93,11 +99,16 @@ def build_scene(
         "material": "ground",
         "friction": [friction, 0.005, 0.0001],
     }
-    if terrain is None:
+    plane = (np.array([0.0, 0.0, ground_height]), np.array([0.0, 0.0, 1.0])) if terrain is None else terrain.plane
+    if plane is not None:
+        point, normal = plane
+        orientation = np.zeros(4)
+        mujoco.mju_quatZ2Vec(orientation, np.asarray(normal, dtype=float))
         geom = spec.worldbody.add_geom(
             name="ground",
             type=mujoco.mjtGeom.mjGEOM_PLANE,
-            pos=[0, 0, ground_height],
+            pos=point,
+            quat=orientation,
             size=[0, 0, 0.05],
         )
         for key, value in attributes.items():

@@ -22,6 +22,8 @@ if TYPE_CHECKING:
 
 #: What a query does for (x, y) outside the footprint.
 OUTSIDE_MODES = ("raise", "nan", "clamp")
+#: Largest distance of a top-surface vertex from a plane for the top surface to be that plane [m].
+PLANE_TOLERANCE_M = 1e-6
 
 
 def _as_points(values: Any, width: int, what: str) -> tuple[np.ndarray, tuple[int, ...]]:
@@ -120,6 +122,27 @@ class Terrain:
     def face_normals(self) -> np.ndarray:
         """Unit normals of every mesh face. Shape (F, 3)."""
         return self._normals
+
+    @cached_property
+    def plane(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The plane the whole top surface lies in, as (point (3,), unit upward normal (3,)) [m], or None.
+
+        The point is the plane's point above the footprint's centre. A flat or tilted floor (the
+        shipped flat terrain, a captured floor without blocks) has one; physics then stands on an
+        exact plane instead of a height field's samples.
+        """
+        vertices = self._triangles[self._top.face_ids].reshape(-1, 3)
+        centroid = vertices.mean(axis=0)
+        normal = np.linalg.svd(vertices - centroid, full_matrices=False)[2][-1]
+        normal = normal if normal[2] > 0 else -normal
+        if np.max(np.abs((vertices - centroid) @ normal)) > PLANE_TOLERANCE_M:
+            return None
+        centre = self._bounds.mean(axis=0)
+        height = centroid[2] - (normal[:2] @ (centre - centroid[:2])) / normal[2]
+        point = np.array([centre[0], centre[1], height])
+        point.flags.writeable = False
+        normal.flags.writeable = False
+        return point, normal
 
     def _locate(self, xy: np.ndarray, outside: str) -> Located:
         """Top face under flat points (N, 2), applying the ``outside`` policy."""
