@@ -19,6 +19,7 @@ from physedit.contacts import (
     step_footprints,
     transplant,
 )
+from physedit.contacts.footpoints import HEEL_EXTENSION
 from physedit.contacts.footprints import EVEN_TOLERANCE_M, MAX_SHIFT_M, SOLE_MARGIN_M, unevenness
 from physedit.contacts.transplant import ROOT_SMOOTHING_S
 from physedit.errors import ParameterError
@@ -138,20 +139,28 @@ def test_a_foot_across_a_riser_is_moved_onto_one_tread(walk, contacts):
     kept = transplant(walk, contacts, stairs, place=True, max_shift_m=0.0)
     moved = transplant(walk, contacts, stairs, place=True)
 
-    def sole(footprint, shift=0.0):
-        """Unevenness under the footprint's sole line (with its margins), shifted along the foot."""
+    def sole_line(footprint):
+        """The footprint's sole line (heel back and margins) as its two ends (2, 2) and its heading (2,)."""
         heel = footprint.position(f"{footprint.foot}_heel")[:2]
         toe = footprint.position(f"{footprint.foot}_toe")[:2]
-        heading = (toe - heel) / np.linalg.norm(toe - heel)
-        ends = np.array([heel - SOLE_MARGIN_M * heading, toe + SOLE_MARGIN_M * heading])
+        length = np.linalg.norm(toe - heel)
+        heading = (toe - heel) / length
+        back = HEEL_EXTENSION * length + SOLE_MARGIN_M
+        return np.array([heel - back * heading, toe + SOLE_MARGIN_M * heading]), heading
+
+    def sole(footprint, shift=0.0):
+        """Unevenness under the footprint's sole line, shifted along the foot."""
+        ends, heading = sole_line(footprint)
         return unevenness(stairs, ends[:1] + shift * heading, ends[1:] + shift * heading)[0]
 
     across = [i for i, f in enumerate(kept.footprints) if sole(f) > EVEN_TOLERANCE_M]
     assert len(across) >= 3, "the walk should land several feet across a riser"
     for i in across:
-        # Kept in place, the foot stands on the higher tread with its heel in the air.
-        heel = kept.footprints[i].position(f"{kept.footprints[i].foot}_heel")
-        assert stairs.vertical_distance(heel) > 0.1
+        # Kept in place, the foot stands on the higher tread, the back of its heel over the lower one.
+        footprint = kept.footprints[i]
+        back = sole_line(footprint)[0][0]
+        ball = footprint.position(f"{footprint.foot}_ball")
+        assert ball[2] - stairs.height_at(back) > 0.1
     fixed = 0
     in_clip = step_footprints(walk, contacts)  # captured on z = 0
     for i, (before, after) in enumerate(zip(kept.footprints, moved.footprints)):

@@ -25,6 +25,10 @@ ROLES = ("heel", "ball", "toe")
 FOOT_POINT_NAMES = tuple(f"{foot}_{role}" for foot in FEET for role in ROLES)
 #: The points contact detection tracks; the toe tip is optional (SMPL skeletons have none).
 REQUIRED_POINT_NAMES = tuple(f"{foot}_{role}" for foot in FEET for role in ("heel", "ball"))
+#: How far the foot's sole reaches behind the heel point (the ankle), as a fraction of the heel
+#: point's distance to the toe tip: the ankle sits a quarter of an adult foot's length from the back
+#: of the heel. The humanoid's heel box (``physics.feet``) and a footprint's sole line use it.
+HEEL_EXTENSION = 1 / 3
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,8 @@ a whole stair riser apart when they land on different treads), and no pose meets
 ``onto_terrain`` moves a footprint as one rigid body instead:
 
 1. turned about its centre from the capture ground's normal under it to the terrain's;
-2. where the terrain under the sole line (heel to toe tip, SOLE_MARGIN_M longer at both ends) is
+2. where the terrain under the sole line (from the back of the heel, HEEL_EXTENSION of the
+   heel-to-toe length behind the heel point, to the toe tip, SOLE_MARGIN_M longer at both ends) is
    uneven (its heights stray more than EVEN_TOLERANCE_M from a straight line: a riser or a block
    edge under the foot), shifted along the foot's heel-to-toe direction by the smallest amount up
    to ``max_shift_m`` that puts the whole line over even ground (one tread), if there is one;
@@ -25,7 +26,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from physedit.contacts.footpoints import point_positions
+from physedit.contacts.footpoints import HEEL_EXTENSION, point_positions
 from physedit.contacts.ground import Ground
 from physedit.contacts.phases import ContactPhases, Step
 from physedit.contacts.placement import Placement
@@ -33,9 +34,10 @@ from physedit.contacts.signals import held_at_rest
 from physedit.motion import rotations
 from physedit.motion.motion import Motion
 
-#: Largest shift along the foot [m] that moves a footprint onto even ground (a third of a 30 cm
-#: stair tread: a foot about 20 cm from heel to toe tip always fits within that of a tread).
-MAX_SHIFT_M = 0.1
+#: Largest shift along the foot [m] that moves a footprint onto even ground: half a sole line
+#: (a CMU foot's 18-21 cm from heel point to toe tip, a third of that behind the heel point and the
+#: margins make 28-32 cm), so that a single riser anywhere under the foot can be left behind.
+MAX_SHIFT_M = 0.15
 #: Terrain heights under a sole line within this distance [m] of a straight line count as even
 #: (bumps and slopes bend less than 3 mm under a foot; a riser or a block edge is a step of cm).
 EVEN_TOLERANCE_M = 0.01
@@ -252,7 +254,7 @@ def _shift_onto_even_ground(points: np.ndarray, terrain: Ground, max_shift_m: fl
     even ground; 0 when it is even already or no shift makes it so."""
     heading = _heading(points)
     reach = np.max((points[:, :2] - points[0, :2]) @ heading)
-    heel = points[0, :2] - heading * SOLE_MARGIN_M
+    heel = points[0, :2] - heading * (HEEL_EXTENSION * reach + SOLE_MARGIN_M)
     toe = points[0, :2] + heading * (reach + SOLE_MARGIN_M)
     steps = int(np.floor(max_shift_m / SHIFT_STEP_M + 1e-9))
     magnitudes = np.arange(steps + 1) * SHIFT_STEP_M

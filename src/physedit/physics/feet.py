@@ -17,12 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from physedit.contacts.footpoints import HEEL_EXTENSION
 from physedit.physics.segmentation import Limb, Segmentation
 
 #: Foot breadth as a fraction of foot length (adult feet: about 0.38-0.40).
 FOOT_BREADTH_RATIO = 0.38
-#: How far the heel reaches behind the ankle, as a fraction of the heel-point-to-toe-tip length.
-HEEL_EXTENSION = 1 / 3
 #: Thinnest box allowed [m], so a foot whose ankle lies near the sole still has volume.
 MIN_BOX_HEIGHT = 0.02
 
