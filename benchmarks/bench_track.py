@@ -8,16 +8,19 @@ itself). Each clip is cut to its first --max-seconds so that the run stays bound
 The sampler's outcome on one clip is chaotic in its seed (and in any setting): --seeds N tracks
 each clip with seeds 0..N-1, one row each, so that the summary counts a share of runs.
 
-With --captured-ground each shared clip is tracked on the ground it was captured on
-(``physedit.terrain.captured_terrain``, built from the whole clip before it is cut) instead of on
-flat z = 0: the 03_0x clips were captured on raised blocks.
+Each shared clip is tracked on the ground it was captured on (``physedit.terrain.captured_terrain``,
+built from the whole clip before it is cut): for 10 of the 13 a floor plane 2.6-5.0 cm above z = 0,
+tilted by up to 2 % (where their feet rest, as contact detection and the humanoid's soles place
+them), for the 03_0x clips raised blocks on a floor. --z0 tracks them on the plane z = 0 instead,
+3-5 cm below where their feet stand.
 
 Edited walks: each walk (--walks) edited onto each shipped terrain with ``physedit.edit`` (spline
-solver, path laid along +x), then tracked on that terrain's height field.
+solver, path laid along +x), then tracked on that terrain (a plane for flat and slope, else its
+height field).
 
 Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers qp servo sampling] [--max-seconds 6]
-     [--terrains] [--skip-flat] [--captured-ground] [--walks 02_01-walk 07_01-walk 08_01-walk]
-     [--clips NAME ...] [--samples N] [--seeds N]
+     [--terrains] [--skip-flat] [--z0] [--walks 02_01-walk 07_01-walk 08_01-walk]
+     [--terrain-names NAME ...] [--clips NAME ...] [--samples N] [--seeds N]
 """
 
 from __future__ import annotations
@@ -95,10 +98,11 @@ def main() -> None:
     parser.add_argument("--terrains", action="store_true", help="also track edited walks on the shipped terrains")
     parser.add_argument("--skip-flat", action="store_true", help="skip the shared clips on flat ground")
     parser.add_argument(
-        "--captured-ground", action="store_true",
-        help="track the shared clips on the ground each was captured on instead of flat z = 0",
+        "--z0", action="store_true",
+        help="track the shared clips on the plane z = 0 instead of the ground each was captured on",
     )
     parser.add_argument("--walks", nargs="+", default=list(WALKS), help="walks to edit onto the terrains")
+    parser.add_argument("--terrain-names", nargs="+", default=list(TERRAINS), choices=TERRAINS, help="shipped terrains to edit onto (default all)")
     parser.add_argument("--samples", type=int, help="the sampler's rollouts per window (default: SamplerSettings')")
     parser.add_argument("--seeds", type=int, default=1, help="track with the sampler's seeds 0..N-1, one row each (default 1)")
     args = parser.parse_args()
@@ -114,21 +118,21 @@ def main() -> None:
     for path in paths:
         whole = read_bvh(path)
         # The ground comes from the whole clip: the cut one lacks the footprints of its later steps.
-        ground = captured_terrain(whole) if args.captured_ground else None
+        ground = None if args.z0 else captured_terrain(whole)
         motion = _cut(whole, args.max_seconds)
         for controller in args.controllers:
             for row in _rows(path.stem, controller, motion, ground, sampler, args.seeds):
                 rows.append(row)
                 print(f"  done {row['clip']} {controller}: {row['why'] or 'tracked'} ({row['wall_s']:.1f} s)", flush=True)
     if rows:
-        where = "Captured ground (each clip's own, rebuilt from its footprints)" if args.captured_ground else "Flat ground"
+        where = "The plane z = 0" if args.z0 else "Captured ground (each clip's own, rebuilt from its footprints)"
         _print(rows, f"{where}, first {args.max_seconds:g} s of each clip")
     if args.terrains:
         from physedit import edit
         from physedit.terrain import shipped
 
         rows = []
-        for name in TERRAINS:
+        for name in args.terrain_names:
             terrain = shipped(name)
             for walk in args.walks:
                 edited = edit(_clip(args.mocap / f"{walk}.bvh", args.max_seconds), terrain).motion
