@@ -25,6 +25,7 @@ from physedit.physics.tracking.failure import DEFAULT_MAX_ROOT_DROP
 from physedit.physics.humanoid import build_humanoid
 from physedit.physics.tracking.model import build_tracking_model
 from physedit.physics.tracking.reference import build_reference
+from physedit.terrain import captured_terrain
 
 #: A quick sampler for the tests: few samples, short windows.
 QUICK = SamplerSettings(samples=8, beam=2, window=0.05, lookahead=0.05)
@@ -121,18 +122,34 @@ def test_sampler_holds_a_standing_pose():
     assert result["mpjpe_global"] < 20.0
 
 
-def test_sampler_tracks_a_captured_walk_to_its_end(capfd):
-    # The bundled CMU walk, whole (2.85 s, five steps): the benchmark's figure is 63.0 mm (66.5 mm
-    # with offsets on the trunk too). The default settings matter here: with a 0.1 s look-ahead
-    # the walk fell at 1.4 s.
+@functools.cache
+def bundled_walk_sampled_on(ground: str):  # noqa: ANN201
+    """The sampler's run of the bundled CMU walk, whole (2.85 s, five steps), on z = 0 or its captured floor."""
     motion = bundled("02_01-walk.bvh")
-    result = track(motion, controller="sampling")
+    return track(motion, captured_terrain(motion) if ground == "captured" else None, controller="sampling")
+
+
+def test_sampler_tracks_a_captured_walk_to_its_end(capfd):
+    # On z = 0 the benchmark's figure is 63.0 mm (66.5 mm with offsets on the trunk too). The
+    # default settings matter here: with a 0.1 s look-ahead the walk fell at 1.4 s.
+    result = bundled_walk_sampled_on("z0")
     assert result.fall is None
     assert result["tracked_share"] == 1.0
     assert result["mpjpe_global"] < 80.0  # mm
     search = result.meta["sampler"]
     assert search["rollouts"] == 128 * 29  # 29 windows of 0.1 s in 2.85 s
     assert "unstable" not in capfd.readouterr().err  # diverged rollouts are counted, not printed
+
+
+def test_sampler_tracks_the_walk_closer_on_the_floor_it_was_captured_on():
+    # The walk's feet stand 4 cm above z = 0 (its floor also tilts by 1.7 %): on z = 0 the body
+    # stands that much lower than the reference. Its captured floor is a plane, simulated as one.
+    floor = captured_terrain(bundled("02_01-walk.bvh"))
+    assert floor.plane is not None and floor.plane[0][2] == pytest.approx(0.04, abs=0.01)
+    on_floor, on_zero = bundled_walk_sampled_on("captured"), bundled_walk_sampled_on("z0")
+    assert on_floor.fall is None
+    assert on_floor["mpjpe_global"] < 50.0  # mm; the benchmark's figure is 37.8 mm
+    assert on_floor["root_position_error_mean"] < on_zero["root_position_error_mean"] - 0.01  # m
 
 
 def test_a_diverged_rollout_is_told_by_its_clock_and_its_warning_is_not_printed(capfd):
