@@ -96,12 +96,12 @@ def test_shipped_terrain_by_name(tmp_path):
 
 
 def test_track_flag_adds_tracking_metrics_and_a_fall_fails_the_check(tmp_path):
-    # The run passes the kinematic check but no controller here tracks it to the end (docs/tracking.md):
-    # with --track the same clip must fail, and the report must say when the body fell.
+    # The run passes the kinematic check but the fast qp controller falls on it at 0.79 s
+    # (docs/tracking.md): with --track the same clip must fail, and the report must say when.
     clip = str(Path(CLIP).with_name("09_01-run.bvh"))
     assert main(["check", clip, "--quiet"]) == 0
     document = tmp_path / "m.json"
-    assert main(["check", clip, "--quiet", "--track", "--json", str(document)]) == 1
+    assert main(["check", clip, "--quiet", "--track", "--controller", "qp", "--json", str(document)]) == 1
     report = json.loads(document.read_text())
     fall = report["meta"]["track"]["fall"]
     assert fall is not None and fall["reason"] in ("deviation", "ground_touch", "root_drop")

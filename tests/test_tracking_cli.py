@@ -35,7 +35,7 @@ def test_standing_clip_passes_and_writes_the_simulated_motion(standing_clip, tmp
     assert sim.num_frames == clip.num_frames
     document = json.loads(report.read_text())
     assert document["schema_version"] == SCHEMA_VERSION and document["passed"] is True
-    assert document["meta"]["kind"] == "track" and document["meta"]["controller"] == "qp"
+    assert document["meta"]["kind"] == "track" and document["meta"]["controller"] == "sampling"
     residual_names = {name for name in TRACK_SPECS if name.startswith("residual_")}
     assert set(document["metrics"]) == set(TRACK_SPECS) - residual_names
     for entry in document["metrics"].values():

@@ -2,9 +2,11 @@
 
 The humanoid of the physics check starts in the motion's first pose and velocity on the terrain
 and is driven by its own actuators only (human-scale limits), under gravity and contacts. The
-``qp`` controller (task-space QP with contact forces, ``qp``) is the default, the ``servo``
-(inverse dynamics through the soft contacts, ``servo``) the faster option and the residual mode's;
-``sampling`` searches PD-target offsets window by window in batched rollouts (``sampling``).
+default, ``sampling``, searches PD-target offsets window by window in batched rollouts
+(``sampling``, about 0.1x real time): the only controller that keeps walks up, so the only one
+whose verdict on a walk means something. The fast ones, the ``qp`` (task-space QP with contact
+forces, ``qp``) and the ``servo`` (inverse dynamics through the soft contacts, ``servo``, the
+residual mode's), run faster than real time but fall on most walks (docs/tracking.md).
 ``residual=True`` lets a root wrench help and reports how much help the motion needed.
 """
 
@@ -30,7 +32,7 @@ from physedit.physics.tracking.qp import MIN_INERTIA, QPGains, TaskSpaceControll
 from physedit.physics.tracking.servo import InverseDynamicsServo, ServoGains
 from physedit.physics.tracking.simulate import Progress, run_servo
 
-CONTROLLERS = ("qp", "servo", "sampling")
+CONTROLLERS = ("sampling", "qp", "servo")
 
 
 def track(
@@ -56,7 +58,7 @@ def track(
     Args:
         motion: The reference (at least 3 frames).
         terrain: A ``physedit.terrain.Terrain``, or None for the plane z = 0.
-        controller: "qp" (the default), "servo" (the default in residual mode) or "sampling".
+        controller: "sampling" (the default), "qp", or "servo" (the default in residual mode).
         residual: Allow a root residual wrench (servo only) and report it as help needed.
         seed: Seed of the sampler's random offsets (the servo is deterministic).
         body_mass: Humanoid mass [kg] when ``humanoid`` is not given.
@@ -74,7 +76,7 @@ def track(
         The simulated motion, the fall (if any) and the metrics.
     """
     if controller is None:
-        controller = "servo" if residual else "qp"
+        controller = "servo" if residual else "sampling"
     if controller not in CONTROLLERS:
         raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
     if residual and controller != "servo":
