@@ -5,8 +5,10 @@ much), the global and root-relative MPJPE over the tracked frames, and the speed
 seconds over wall seconds of the simulation, measured in the same run; the baseline is real time
 itself). Each clip is cut to its first --max-seconds so that the run stays bounded on the shared
 2-core machine; the load average is printed with the table because wall time follows it.
-The sampler's outcome on one clip is chaotic in its seed (and in any setting): --seeds N tracks
-each clip with seeds 0..N-1, one row each, so that the summary counts a share of runs.
+The sampler's outcome on one clip is chaotic in its seed (and in any setting): a search that falls
+starts again with the next seed, up to SamplerSettings.restarts (2) times (--restarts N; the "why"
+column names the restart that gave a result); --seeds N tracks each clip with seeds 0..N-1, one row
+each (use --restarts 0 with it), so that the summary counts a share of searches.
 
 Each shared clip is tracked on the ground it was captured on (``physedit.terrain.captured_terrain``,
 built from the whole clip before it is cut): for 10 of the 13 a floor plane 2.6-5.0 cm above z = 0,
@@ -20,7 +22,7 @@ height field).
 
 Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers qp servo sampling] [--max-seconds 6]
      [--terrains] [--skip-flat] [--z0] [--walks 02_01-walk 07_01-walk 08_01-walk]
-     [--terrain-names NAME ...] [--clips NAME ...] [--samples N] [--seeds N]
+     [--terrain-names NAME ...] [--clips NAME ...] [--samples N] [--restarts N] [--seeds N]
 """
 
 from __future__ import annotations
@@ -60,8 +62,14 @@ def _row(label: str, controller: str, motion, terrain=None, sampler: SamplerSett
         "clip": label, "controller": controller, "success": fall is None, "tracked_s": result["time_tracked"],
         "duration_s": motion.duration, "mpjpe_mm": result["mpjpe_global"],
         "relative_mm": result["mpjpe_root_relative"], "rt": result.meta["real_time_factor"],
-        "wall_s": wall, "why": "" if fall is None else f"{fall.reason} at {fall.time:.2f} s",
+        "wall_s": wall, "why": ("" if fall is None else f"{fall.reason} at {fall.time:.2f} s") + _restart_note(result),
     }
+
+
+def _restart_note(result) -> str:  # noqa: ANN001
+    """Which of the sampler's searches gave the result, when not the first."""
+    search = result.meta["sampler"]
+    return f" (restart {search['restart']}: seed {result.meta['seed'] + search['restart']})" if search and search["restart"] else ""
 
 
 def _print(rows: list[dict], title: str) -> None:
@@ -104,11 +112,13 @@ def main() -> None:
     parser.add_argument("--walks", nargs="+", default=list(WALKS), help="walks to edit onto the terrains")
     parser.add_argument("--terrain-names", nargs="+", default=list(TERRAINS), choices=TERRAINS, help="shipped terrains to edit onto (default all)")
     parser.add_argument("--samples", type=int, help="the sampler's rollouts per window (default: SamplerSettings')")
+    parser.add_argument("--restarts", type=int, help="the sampler's restarts after a fall (default: SamplerSettings')")
     parser.add_argument("--seeds", type=int, default=1, help="track with the sampler's seeds 0..N-1, one row each (default 1)")
     args = parser.parse_args()
     if args.seeds < 1:
         parser.error("--seeds must be at least 1")
-    sampler = SamplerSettings() if args.samples is None else SamplerSettings(samples=args.samples)
+    chosen = {"samples": args.samples, "restarts": args.restarts}
+    sampler = SamplerSettings(**{name: value for name, value in chosen.items() if value is not None})
     warnings.simplefilter("ignore", PhyseditWarning)
     print(f"load average at start: {os.getloadavg()}")
     paths = [] if args.skip_flat else sorted(args.mocap.glob("*.bvh"))

@@ -9,6 +9,7 @@ start speed); a reference that sinks at 2 m/s from 0.5 s on leaves a body standi
 from __future__ import annotations
 
 import functools
+from dataclasses import replace
 
 import mujoco
 import numpy as np
@@ -76,13 +77,17 @@ def test_hovering_reference_fails_when_free_fall_takes_the_root_too_low():
     assert result.motion.num_frames == result.fall.frame + 1
 
 
+def sinking(motion):  # noqa: ANN001, ANN201
+    """``motion`` sinking into the ground at 2 m/s from 0.5 s on."""
+    sink = np.zeros((motion.num_frames, 3))
+    sink[:, 2] = -2.0 * np.clip(np.arange(motion.num_frames) / motion.fps - 0.5, 0.0, None)
+    return shifted(motion, sink)
+
+
 @pytest.mark.parametrize("controller", ["servo", "sampling"])
 def test_reference_walking_into_the_ground_fails_at_half_a_metre(controller):
     motion = standing()
-    times = np.arange(motion.num_frames) / motion.fps
-    sink = np.zeros((motion.num_frames, 3))
-    sink[:, 2] = -2.0 * np.clip(times - 0.5, 0.0, None)
-    result = track(shifted(motion, sink), controller=controller, sampler=QUICK)
+    result = track(sinking(motion), controller=controller, sampler=QUICK)
     assert result.fall is not None and result.fall.reason == "deviation"
     # The body stays on the ground; the reference is 0.5 m below it at 0.75 s. The sampler's
     # search crouches after it (0.2 m of crouch buys 0.1 s), and stops in the window where every
@@ -91,9 +96,10 @@ def test_reference_walking_into_the_ground_fails_at_half_a_metre(controller):
         assert result.fall.time == pytest.approx(0.75, abs=2.5 / motion.fps)
     else:
         assert 0.75 - 2.5 / motion.fps <= result.fall.time <= 0.85
-        windows = int(np.ceil(result.fall.time / QUICK.window)) + 1
+        # Each of the searches (the first and its restarts) stops soon after the fall.
+        windows = int(np.ceil(0.85 / QUICK.window)) + 1
         assert motion.duration > 1.5 * windows * QUICK.window
-        assert result.meta["sampler"]["rollouts"] <= QUICK.samples * windows
+        assert result.meta["sampler"]["rollouts"] <= QUICK.samples * windows * (QUICK.restarts + 1)
 
 
 def test_residual_mode_holds_a_hovering_body_with_its_weight():
@@ -114,6 +120,22 @@ def test_same_seed_same_result_and_another_seed_differs():
     assert np.array_equal(first.motion.rotations_wxyz, again.motion.rotations_wxyz)
     assert first["mpjpe_global"] == again["mpjpe_global"]
     assert not np.array_equal(first.motion.rotations_wxyz, other.motion.rotations_wxyz)
+
+
+def test_a_search_that_falls_restarts_with_the_next_seed_and_keeps_the_longest():
+    motion = sinking(standing())
+    once = track(motion, controller="sampling", seed=5, sampler=replace(QUICK, restarts=0))
+    thrice = track(motion, controller="sampling", seed=5, sampler=QUICK)
+    assert once.fall is not None and thrice.fall is not None  # no seed tracks the impossible
+    assert QUICK.restarts == 2 and thrice.meta["sampler"]["rollouts"] > 2 * once.meta["sampler"]["rollouts"]
+    assert thrice["time_tracked"] >= once["time_tracked"]
+    # The result is the search of seed 5 + restart, as a run of that seed alone gives it.
+    chosen = thrice.meta["sampler"]["restart"]
+    alone = track(motion, controller="sampling", seed=5 + chosen, sampler=replace(QUICK, restarts=0))
+    assert np.array_equal(alone.motion.rotations_wxyz, thrice.motion.rotations_wxyz)
+    assert alone["time_tracked"] == max(
+        track(motion, controller="sampling", seed=5 + k, sampler=replace(QUICK, restarts=0))["time_tracked"] for k in range(3)
+    )
 
 
 def test_sampler_holds_a_standing_pose():
@@ -137,7 +159,7 @@ def test_sampler_tracks_a_captured_walk_to_its_end(capfd):
     assert result["tracked_share"] == 1.0
     assert result["mpjpe_global"] < 80.0  # mm
     search = result.meta["sampler"]
-    assert search["rollouts"] == 128 * 29  # 29 windows of 0.1 s in 2.85 s
+    assert search["rollouts"] == 128 * 29 and search["restart"] == 0  # 29 windows of 0.1 s in 2.85 s, once
     assert "unstable" not in capfd.readouterr().err  # diverged rollouts are counted, not printed
 
 

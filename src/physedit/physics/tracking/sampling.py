@@ -85,6 +85,7 @@ class SamplerSettings:
         threads: Rollout threads.
         com_weight: Weight of the centre of mass distance in the cost (per metre, like the joints').
         rotation_weight: Weight of the root orientation angle [1/rad, in metres of joint distance].
+        restarts: Searches started again from the first frame with the next seed when one falls.
     """
 
     samples: int = 128
@@ -96,14 +97,15 @@ class SamplerSettings:
     threads: int = 2
     com_weight: float = 3.0
     rotation_weight: float = 0.3
+    restarts: int = 2
 
     def __post_init__(self) -> None:
         if self.samples < 1 or self.beam < 1 or self.samples < self.beam or self.threads < 1:
             raise ParameterError(
                 f"sampler needs samples >= beam >= 1 and threads >= 1, got {self.samples}, {self.beam}, {self.threads}"
             )
-        if not self.window > 0 or self.lookahead < 0 or self.sigma < 0 or self.trunk_sigma < 0:
-            raise ParameterError(f"sampler window must be > 0 s, lookahead, sigma and trunk_sigma >= 0, got {self}")
+        if not self.window > 0 or self.lookahead < 0 or self.sigma < 0 or self.trunk_sigma < 0 or self.restarts < 0:
+            raise ParameterError(f"sampler window must be > 0 s, lookahead, sigma, trunk_sigma and restarts >= 0, got {self}")
 
 
 @dataclass(frozen=True)
@@ -113,10 +115,12 @@ class SamplerStats:
     Attributes:
         rollouts: Rollouts simulated.
         diverged: Rollouts whose integration diverged (MuJoCo's "simulation is unstable" warning).
+        restart: Which search gave the result (0: the first, with the run's seed; k: seed + k).
     """
 
     rollouts: int
     diverged: int
+    restart: int
 
 
 @contextmanager
@@ -230,73 +234,108 @@ def run_sampler(
 ) -> tuple[Recording, Fall | None, SamplerStats]:
     """Search the clip window by window; returns the records of the best path, its first fall and the search's stats.
 
-    ``terrain`` (None: the plane z = 0) is where the feedforward's contact forces push.
+    A search that falls starts again from the first frame with the next seed, up to
+    ``settings.restarts`` times (seeds ``seed``, ``seed + 1``, ...); the first search that tracks
+    the clip to its end, else the one that lasted longest, is the result. ``terrain`` (None: the
+    plane z = 0) is where the feedforward's contact forces push.
     """
     if tracking.actuators != "position":
         raise ParameterError("the sampler drives position servos: build the model with actuators='position'")
     model = tracking.model
-    rng = np.random.default_rng(seed)
-    nominal = nominal_controls(tracking, reference, terrain)
     segments = [tracking.humanoid.segmentation.segments[_joint_of(model, tracking, a)] for a in range(model.nu)]
-    spread = settings.sigma * np.isin(segments, LEG_SEGMENTS) + settings.trunk_sigma * np.isin(segments, TRUNK_SEGMENTS)
-    evaluator = _Evaluator(tracking, reference, settings, detector)
-    steps = tracking.frame_steps
     fps = reference.motion.fps
-    window = max(1, round(settings.window * fps))
-    lookahead = max(0, round(settings.lookahead * fps))
+    plan = _Plan(
+        tracking, reference, settings, _Evaluator(tracking, reference, settings, detector),
+        nominal_controls(tracking, reference, terrain),
+        settings.sigma * np.isin(segments, LEG_SEGMENTS) + settings.trunk_sigma * np.isin(segments, TRUNK_SEGMENTS),
+        max(1, round(settings.window * fps)), max(0, round(settings.lookahead * fps)),
+    )
     start = mujoco.MjData(model)
     initial_state(start, model, reference)
     state = np.zeros(mujoco.mj_stateSize(model, _STATE))
     mujoco.mj_getState(model, start, state, _STATE)
     first = _Node(state, 0.0, False, None, state[None], np.zeros((1, model.nu)))
-    beam = [first]
     datas = [mujoco.MjData(model) for _ in range(settings.threads)]
-    last_frame = reference.num_frames - 1
     rollouts = diverged = 0
+    best = None
     with rollout.Rollout(nthread=settings.threads) as pool, _unstable_warnings_silenced():
-        for frame0 in range(0, last_frame, window):
-            frame1 = min(frame0 + window, last_frame)
-            frame2 = min(frame1 + lookahead, last_frame)
-            count = (frame2 - frame0) * steps
-            parents = [beam[i % len(beam)] for i in range(settings.samples)]
-            offsets = rng.normal(0.0, 1.0, (settings.samples, model.nu)) * spread
-            offsets[: len(beam)] = 0.0  # each survivor also tries the plain nominal
-            controls = np.repeat(nominal[frame0 * steps : frame0 * steps + count][None], settings.samples, axis=0)
-            controls[:, : (frame1 - frame0) * steps] += offsets[:, None, :]
-            states, _ = pool.rollout(
-                model, datas, np.array([p.state for p in parents]), controls,
-                initial_warmstart=np.zeros((settings.samples, model.nv)),
-            )
-            window_end = (frame1 - frame0) * steps - 1
-            start_time = np.array([p.state[0] for p in parents])
-            sound_at_end = _clock_kept(states[:, window_end, 0], start_time, window_end + 1, model.opt.timestep)
-            sound_ahead = _clock_kept(states[:, -1, 0], start_time, count, model.opt.timestep)
-            frame_rows = np.arange(1, frame1 - frame0 + 1) * steps - 1
-            at_end = np.array([evaluator.cost(s[window_end], frame1) for s in states])
-            # The records are checked for falls at every frame, so the search checks the window's frames too.
-            fell_within = np.array([
-                any(evaluator.fallen(s[row], frame0 + k + 1) for k, row in enumerate(frame_rows[:-1])) for s in states
-            ])
-            at_end[fell_within] += FALLEN
-            ahead = np.array([evaluator.cost(s[-1], frame2) if frame2 > frame1 else 0.0 for s in states])
-            at_end[~sound_at_end] = ahead[~sound_ahead] = 2 * FALLEN
-            rollouts += settings.samples
-            diverged += int(np.count_nonzero(~sound_ahead))
-            costs = np.array([p.cost for p in parents]) + at_end + ahead
-            path_fell = np.array([p.fell for p in parents]) | (at_end >= FALLEN)
-            # Paths that have not fallen first: a look-ahead's fall costs FALLEN too, and it is inherited.
-            order = np.lexsort((costs, path_fell))[: settings.beam]
-            beam = [
-                _Node(states[i, window_end], float(costs[i]), bool(path_fell[i]), parents[i],
-                      states[i, frame_rows], controls[i, frame_rows])
-                for i in order
-            ]
-            if progress is not None:
-                progress(frame1 + 1, reference.num_frames)
-            if stop_at_fall and all(node.fell for node in beam):
-                break  # every surviving path has fallen, in this window or before
-    recording, fall = _record(tracking, reference, detector, beam[0], stop_at_fall)
-    return recording, fall, SamplerStats(rollouts, diverged)
+        for restart in range(settings.restarts + 1):
+            end, simulated, unsound = _search(plan, pool, datas, first, np.random.default_rng(seed + restart), progress, stop_at_fall)
+            rollouts, diverged = rollouts + simulated, diverged + unsound
+            recording, fall = _record(tracking, reference, detector, end, stop_at_fall)
+            lasted = recording.num_frames if fall is None else fall.frame
+            if best is None or lasted > best[0]:
+                best = (lasted, recording, fall, restart)
+            if fall is None:
+                break
+    _, recording, fall, restart = best
+    return recording, fall, SamplerStats(rollouts, diverged, restart)
+
+
+@dataclass(frozen=True, eq=False)
+class _Plan:
+    """What every search of one clip shares: the reference, the nominal control, the offsets' spread, the windows."""
+
+    tracking: TrackingModel
+    reference: Reference
+    settings: SamplerSettings
+    evaluator: _Evaluator
+    nominal: np.ndarray  # (S, nu)
+    spread: np.ndarray  # (nu,) standard deviation of each actuator's offsets [rad]
+    window: int  # frames
+    lookahead: int  # frames
+
+
+def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: np.random.Generator,
+            progress: Progress | None, stop_at_fall: bool) -> tuple[_Node, int, int]:
+    """One window-by-window search from ``first``; returns the best path's last node, the rollouts simulated and how many diverged."""
+    settings, model, evaluator, nominal = plan.settings, plan.tracking.model, plan.evaluator, plan.nominal
+    steps = plan.tracking.frame_steps
+    last_frame = plan.reference.num_frames - 1
+    beam = [first]
+    rollouts = diverged = 0
+    for frame0 in range(0, last_frame, plan.window):
+        frame1 = min(frame0 + plan.window, last_frame)
+        frame2 = min(frame1 + plan.lookahead, last_frame)
+        count = (frame2 - frame0) * steps
+        parents = [beam[i % len(beam)] for i in range(settings.samples)]
+        offsets = rng.normal(0.0, 1.0, (settings.samples, model.nu)) * plan.spread
+        offsets[: len(beam)] = 0.0  # each survivor also tries the plain nominal
+        controls = np.repeat(nominal[frame0 * steps : frame0 * steps + count][None], settings.samples, axis=0)
+        controls[:, : (frame1 - frame0) * steps] += offsets[:, None, :]
+        states, _ = pool.rollout(
+            model, datas, np.array([p.state for p in parents]), controls,
+            initial_warmstart=np.zeros((settings.samples, model.nv)),
+        )
+        window_end = (frame1 - frame0) * steps - 1
+        start_time = np.array([p.state[0] for p in parents])
+        sound_at_end = _clock_kept(states[:, window_end, 0], start_time, window_end + 1, model.opt.timestep)
+        sound_ahead = _clock_kept(states[:, -1, 0], start_time, count, model.opt.timestep)
+        frame_rows = np.arange(1, frame1 - frame0 + 1) * steps - 1
+        at_end = np.array([evaluator.cost(s[window_end], frame1) for s in states])
+        # The records are checked for falls at every frame, so the search checks the window's frames too.
+        fell_within = np.array([
+            any(evaluator.fallen(s[row], frame0 + k + 1) for k, row in enumerate(frame_rows[:-1])) for s in states
+        ])
+        at_end[fell_within] += FALLEN
+        ahead = np.array([evaluator.cost(s[-1], frame2) if frame2 > frame1 else 0.0 for s in states])
+        at_end[~sound_at_end] = ahead[~sound_ahead] = 2 * FALLEN
+        rollouts += settings.samples
+        diverged += int(np.count_nonzero(~sound_ahead))
+        costs = np.array([p.cost for p in parents]) + at_end + ahead
+        path_fell = np.array([p.fell for p in parents]) | (at_end >= FALLEN)
+        # Paths that have not fallen first: a look-ahead's fall costs FALLEN too, and it is inherited.
+        order = np.lexsort((costs, path_fell))[: settings.beam]
+        beam = [
+            _Node(states[i, window_end], float(costs[i]), bool(path_fell[i]), parents[i],
+                  states[i, frame_rows], controls[i, frame_rows])
+            for i in order
+        ]
+        if progress is not None:
+            progress(frame1 + 1, plan.reference.num_frames)
+        if stop_at_fall and all(node.fell for node in beam):
+            break  # every surviving path has fallen, in this window or before
+    return beam[0], rollouts, diverged
 
 
 def _clock_kept(times: np.ndarray, start: np.ndarray, steps: int, timestep: float) -> np.ndarray:

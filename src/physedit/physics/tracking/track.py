@@ -124,7 +124,7 @@ def track(
         "welded_joints": list(tracking.welded),
         "fall": None if fall is None else {"frame": fall.frame, "time_s": fall.time, "reason": fall.reason, "detail": fall.detail},
         "real_time_factor": sim_seconds / (simulated - built) if simulated > built else float("inf"),
-        "sampler": None if controller != "sampling" else {"rollouts": search.rollouts, "diverged_rollouts": search.diverged},
+        "sampler": None if controller != "sampling" else {"rollouts": search.rollouts, "diverged_rollouts": search.diverged, "restart": search.restart},
         "seconds": {"setup": built - started, "simulation": simulated - built, "metrics": time.perf_counter() - simulated},
     }
     return TrackResult(simulated_motion(recording.qpos, tracking, motion), metrics, fall, series, meta)
