@@ -62,8 +62,12 @@ def _row(label: str, controller: str, motion, terrain=None, sampler: SamplerSett
         "clip": label, "controller": controller, "success": fall is None, "tracked_s": result["time_tracked"],
         "duration_s": motion.duration, "mpjpe_mm": result["mpjpe_global"],
         "relative_mm": result["mpjpe_root_relative"], "rt": result.meta["real_time_factor"],
-        "wall_s": wall, "why": ("" if fall is None else f"{fall.reason} at {fall.time:.2f} s") + _restart_note(result),
+        "wall_s": wall, "why": (("" if fall is None else f"{fall.reason} at {fall.time:.2f} s") + _restart_note(result)).strip(),
     }
+
+
+def _outcome(row: dict) -> str:
+    return row["why"] if not row["success"] else f"tracked {row['why']}".strip()
 
 
 def _restart_note(result) -> str:  # noqa: ANN001
@@ -133,7 +137,7 @@ def main() -> None:
         for controller in args.controllers:
             for row in _rows(path.stem, controller, motion, ground, sampler, args.seeds):
                 rows.append(row)
-                print(f"  done {row['clip']} {controller}: {row['why'] or 'tracked'} ({row['wall_s']:.1f} s)", flush=True)
+                print(f"  done {row['clip']} {controller}: {_outcome(row)} ({row['wall_s']:.1f} s)", flush=True)
     if rows:
         where = "The plane z = 0" if args.z0 else "Captured ground (each clip's own, rebuilt from its footprints)"
         _print(rows, f"{where}, first {args.max_seconds:g} s of each clip")
@@ -149,7 +153,7 @@ def main() -> None:
                 for controller in args.controllers:
                     for row in _rows(f"{walk} on {name}", controller, edited, terrain, sampler, args.seeds):
                         rows.append(row)
-                        print(f"  done {row['clip']} {controller}: {row['why'] or 'tracked'}", flush=True)
+                        print(f"  done {row['clip']} {controller}: {_outcome(row)}", flush=True)
         _print(rows, "Edited walks on the shipped terrains")
     print(f"\nload average at end: {os.getloadavg()}")
 
