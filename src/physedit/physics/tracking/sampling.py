@@ -17,7 +17,9 @@ contact-rich motion control"):
   fall detector's rules (deviation, a body other than the feet and hands on the ground, root drop)
   at any frame of the window or at the lookahead's end;
 - the ``beam`` cheapest paths are kept, those that have not fallen (in a window, not a look-ahead)
-  first, and the first of them after the last window is the result.
+  first, and the first of them after the last window is the search's result;
+- a search that falls starts again from the first frame with the next seed, ``restarts`` times at
+  most; the first search that tracks the clip to its end, else the longest, is the result.
 
 Rollouts run in ``threads`` threads (``mujoco.rollout``); offsets come from ``numpy.random`` with
 the run's seed, and every rollout starts from a zero warm start, so a seed gives one result.
