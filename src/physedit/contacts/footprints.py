@@ -218,6 +218,21 @@ def onto_terrain(
     return replace(footprint, positions=moved, shift_m=float(shift)), turn
 
 
+def sole_line(points: np.ndarray, margin_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The humanoid's sole along a foot (``physics.feet``): its back and front ends (2,) each [m] and
+    the unit heading (2,) from back to front.
+
+    ``points`` (P, 3), the heel first, are a foot's points. The sole reaches HEEL_EXTENSION of the
+    heel point's distance to the farthest point (the toe tip, or the ball without one) behind the
+    heel point, and forward to that farthest point; both ends ``margin_m`` [m] beyond.
+    """
+    heading = _heading(points)
+    length = float(np.max((points[:, :2] - points[0, :2]) @ heading))
+    back = points[0, :2] - heading * (HEEL_EXTENSION * length + margin_m)
+    front = points[0, :2] + heading * (length + margin_m)
+    return back, front, heading
+
+
 def _heading(points: np.ndarray) -> np.ndarray:
     """Shape (2,), the unit horizontal direction from the first point (the heel) to the farthest."""
     along = points[:, :2] - points[0, :2]
@@ -252,10 +267,7 @@ def unevenness(terrain: Ground, start: np.ndarray, end: np.ndarray) -> np.ndarra
 def _shift_onto_even_ground(points: np.ndarray, terrain: Ground, max_shift_m: float) -> float:
     """The smallest shift along the foot [m] (within max_shift_m) that puts the sole line over
     even ground; 0 when it is even already or no shift makes it so."""
-    heading = _heading(points)
-    reach = np.max((points[:, :2] - points[0, :2]) @ heading)
-    heel = points[0, :2] - heading * (HEEL_EXTENSION * reach + SOLE_MARGIN_M)
-    toe = points[0, :2] + heading * (reach + SOLE_MARGIN_M)
+    heel, toe, heading = sole_line(points, SOLE_MARGIN_M)
     steps = int(np.floor(max_shift_m / SHIFT_STEP_M + 1e-9))
     magnitudes = np.arange(steps + 1) * SHIFT_STEP_M
     shifts = np.concatenate([[0.0], np.ravel(np.column_stack([-magnitudes[1:], magnitudes[1:]]))])

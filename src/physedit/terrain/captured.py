@@ -42,8 +42,7 @@ from scipy.ndimage import minimum_filter
 from scipy.spatial import ConvexHull, QhullError
 
 from physedit.contacts import detect_contacts, point_positions, step_footprints
-from physedit.contacts.footpoints import HEEL_EXTENSION
-from physedit.contacts.footprints import Footprint
+from physedit.contacts.footprints import Footprint, sole_line
 from physedit.contacts.ground import FLOOR_MAX_GRADE, FLOOR_TOLERANCE_M, FootprintGround
 from physedit.contacts.phases import ContactPhases
 from physedit.errors import ParameterError, PhyseditWarning
@@ -151,23 +150,15 @@ def captured_terrain(
 def sole_outline(footprint: Footprint, margin_m: float = SOLE_MARGIN_M) -> np.ndarray:
     """The corners (4, 2) [m] of the humanoid's sole under a footprint, grown by ``margin_m``.
 
-    The sole runs from HEEL_EXTENSION of the heel-to-toe length behind the heel point to the
-    farthest point ahead of it (the toe tip, or the ball without one), FOOT_BREADTH_RATIO of that
-    length wide, counter-clockwise from the back left (seen from above, facing the toes).
+    The sole runs along the foot as ``contacts.footprints.sole_line`` puts it (from HEEL_EXTENSION of
+    the heel-to-toe length behind the heel point to the toe tip, or the ball without one),
+    FOOT_BREADTH_RATIO of that length wide, counter-clockwise from the back left (seen from above,
+    facing the toes).
     """
-    xy = footprint.positions[:, :2]
-    heel = footprint.position(f"{footprint.foot}_heel")[:2]
-    ahead = xy - heel
-    reach = np.linalg.norm(ahead, axis=1)
-    front = ahead[int(np.argmax(reach))]
-    length = float(reach.max())
-    along = front / length if length > 1e-9 else np.array([1.0, 0.0])
+    back, front, along = sole_line(footprint.positions, margin_m)
     across = np.array([-along[1], along[0]])
-    back = -(HEEL_EXTENSION * length + margin_m)
-    ahead_m = length + margin_m
-    half = FOOT_BREADTH_RATIO * (1 + HEEL_EXTENSION) * length / 2 + margin_m
-    corners = [(back, -half), (ahead_m, -half), (ahead_m, half), (back, half)]
-    return np.array([heel + u * along + v * across for u, v in corners])
+    half = FOOT_BREADTH_RATIO * (float(np.linalg.norm(front - back)) - 2 * margin_m) / 2 + margin_m
+    return np.array([back - half * across, front - half * across, front + half * across, back + half * across])
 
 
 def _ball(footprint: Footprint) -> np.ndarray:
