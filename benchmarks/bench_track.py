@@ -62,18 +62,18 @@ def _row(label: str, controller: str, motion, terrain=None, sampler: SamplerSett
         "clip": label, "controller": controller, "success": fall is None, "tracked_s": result["time_tracked"],
         "duration_s": motion.duration, "mpjpe_mm": result["mpjpe_global"],
         "relative_mm": result["mpjpe_root_relative"], "rt": result.meta["real_time_factor"],
-        "wall_s": wall, "why": (("" if fall is None else f"{fall.reason} at {fall.time:.2f} s") + _restart_note(result)).strip(),
+        "wall_s": wall, "why": " ".join(filter(None, ["" if fall is None else f"{fall.reason} at {fall.time:.2f} s", _restart_note(result)])),
     }
 
 
 def _outcome(row: dict) -> str:
-    return row["why"] if not row["success"] else f"tracked {row['why']}".strip()
+    return row["why"] if not row["success"] else " ".join(filter(None, ["tracked", row["why"]]))
 
 
 def _restart_note(result) -> str:  # noqa: ANN001
     """Which of the sampler's searches gave the result, when not the first."""
     search = result.meta["sampler"]
-    return f" (restart {search['restart']}: seed {result.meta['seed'] + search['restart']})" if search and search["restart"] else ""
+    return f"(restart {search['restart']}: seed {result.meta['seed'] + search['restart']})" if search and search["restart"] else ""
 
 
 def _print(rows: list[dict], title: str) -> None:

@@ -124,18 +124,15 @@ def test_same_seed_same_result_and_another_seed_differs():
 
 def test_a_search_that_falls_restarts_with_the_next_seed_and_keeps_the_longest():
     motion = sinking(standing())
-    once = track(motion, controller="sampling", seed=5, sampler=replace(QUICK, restarts=0))
+    alone = [track(motion, controller="sampling", seed=5 + k, sampler=replace(QUICK, restarts=0)) for k in range(3)]
     thrice = track(motion, controller="sampling", seed=5, sampler=QUICK)
-    assert once.fall is not None and thrice.fall is not None  # no seed tracks the impossible
-    assert QUICK.restarts == 2 and thrice.meta["sampler"]["rollouts"] > 2 * once.meta["sampler"]["rollouts"]
-    assert thrice["time_tracked"] >= once["time_tracked"]
-    # The result is the search of seed 5 + restart, as a run of that seed alone gives it.
-    chosen = thrice.meta["sampler"]["restart"]
-    alone = track(motion, controller="sampling", seed=5 + chosen, sampler=replace(QUICK, restarts=0))
-    assert np.array_equal(alone.motion.rotations_wxyz, thrice.motion.rotations_wxyz)
-    assert alone["time_tracked"] == max(
-        track(motion, controller="sampling", seed=5 + k, sampler=replace(QUICK, restarts=0))["time_tracked"] for k in range(3)
-    )
+    assert alone[0].fall is not None and thrice.fall is not None  # no seed tracks the impossible
+    assert QUICK.restarts == 2 and thrice.meta["sampler"]["rollouts"] > 2 * alone[0].meta["sampler"]["rollouts"]
+    assert thrice["time_tracked"] >= alone[0]["time_tracked"]
+    # The result is the search of seed 5 + restart, as a run of that seed alone gives it, and the longest.
+    chosen = alone[thrice.meta["sampler"]["restart"]]
+    assert np.array_equal(chosen.motion.rotations_wxyz, thrice.motion.rotations_wxyz)
+    assert chosen["time_tracked"] == max(result["time_tracked"] for result in alone)
 
 
 def test_sampler_holds_a_standing_pose():
