@@ -15,12 +15,20 @@ from physedit.contacts import (
     gait_cycles,
     place_along_x,
     point_positions,
-    root_height_offset,
+    root_offset,
     step_footprints,
     transplant,
 )
 from physedit.contacts.footpoints import HEEL_EXTENSION
-from physedit.contacts.footprints import EVEN_TOLERANCE_M, MAX_SHIFT_M, SOLE_MARGIN_M, unevenness
+from physedit.contacts.footprints import (
+    EVEN_TOLERANCE_M,
+    MAX_SHIFT_M,
+    MAX_STEP_RISE_M,
+    SOLE_MARGIN_M,
+    placed,
+    sole_line,
+    unevenness,
+)
 from physedit.contacts.transplant import ROOT_SMOOTHING_S
 from physedit.errors import ParameterError
 from physedit.motion import forward_kinematics, rotations
@@ -65,10 +73,11 @@ def test_flat_ground_reproduces_the_original_targets_at_its_height(walk, contact
                 moved.orientation_wxyz, original.orientation_wxyz, atol=1e-12
             )
     assert max(dips) < 0.005
-    np.testing.assert_allclose(result.root_offset_m, height, atol=max(dips) + 1e-9)
-    raised = walk.root_translation + [0.0, 0.0, 0.0]
-    raised[:, 2] += result.root_offset_m
-    np.testing.assert_allclose(result.motion.root_translation, raised, atol=1e-9)
+    np.testing.assert_allclose(result.root_offset_m[:, 2], height, atol=max(dips) + 1e-9)
+    np.testing.assert_allclose(result.root_offset_m[:, :2], 0.0, atol=1e-9)
+    np.testing.assert_allclose(
+        result.motion.root_translation, walk.root_translation + result.root_offset_m, atol=1e-9
+    )
 
 
 def test_slope_footprints_lie_on_the_slope_turned_with_it(walk, contacts):
@@ -135,9 +144,10 @@ def test_each_step_s_targets_are_one_rigid_foot(walk, name):
 
 
 def test_a_foot_across_a_riser_is_moved_onto_one_tread(walk, contacts):
+    # Each footprint on its own (no resteps): the shift along the foot onto one tread alone.
     stairs = terrain.shipped("stairs_up")
-    kept = transplant(walk, contacts, stairs, place=True, max_shift_m=0.0)
-    moved = transplant(walk, contacts, stairs, place=True)
+    kept = transplant(walk, contacts, stairs, place=True, max_shift_m=0.0, max_rise_m=np.inf)
+    moved = transplant(walk, contacts, stairs, place=True, max_rise_m=np.inf)
 
     def sole_line(footprint):
         """The footprint's sole line (heel back and margins) as its two ends (2, 2) and its heading (2,)."""
@@ -187,6 +197,39 @@ def test_a_foot_across_a_riser_is_moved_onto_one_tread(walk, contacts):
     assert fixed >= 2
 
 
+@pytest.mark.parametrize("name", ["stairs_up", "stairs_down"])
+def test_steps_onto_stairs_take_one_riser_at_a_time(walk, contacts, name):
+    # The walk's 0.6-0.9 m steps span two or three of the 30 cm treads: kept at their length they
+    # climb (or drop) up to 48 cm. Restepped, each step rises at most MAX_STEP_RISE_M, on one tread,
+    # and the shortening carries over to the later steps and to the root.
+    stairs = terrain.shipped(name)
+    long_steps = transplant(walk, contacts, stairs, place=True, max_rise_m=np.inf)
+    result = transplant(walk, contacts, stairs, place=True)
+
+    def heights(footprints):
+        return np.array([f.positions[:, 2].mean() for f in footprints])
+
+    assert np.abs(np.diff(heights(long_steps.footprints))).max() > 0.3
+    assert np.abs(np.diff(heights(result.footprints))).max() <= MAX_STEP_RISE_M
+    assert abs(heights(result.footprints)[-1] - heights(result.footprints)[0]) > 0.6  # 4+ risers
+    assert sum(f.restepped for f in result.footprints) >= 3
+    in_clip = {(f.foot, f.first): placed(f, result.placement) for f in step_footprints(walk, contacts)}
+    carried, moves = np.zeros(2), []
+    for after in result.footprints:
+        heel, toe, heading = sole_line(after.positions, SOLE_MARGIN_M)
+        assert unevenness(stairs, heel[None], toe[None])[0] <= EVEN_TOLERANCE_M  # one tread
+        # Its move from the clip: its own shift along the foot on top of every earlier restep's
+        # (the stairs are level where the clip's floor is, so the footprint is not turned).
+        before = in_clip[after.foot, after.first]
+        moves.append(after.positions[:, :2].mean(axis=0) - before.positions[:, :2].mean(axis=0))
+        np.testing.assert_allclose(moves[-1], carried + after.shift_m * heading, atol=1e-9)
+        if after.restepped:
+            carried = carried + after.shift_m * heading
+    # The root comes back with the feet: at the end, by about as much as the last two footprints.
+    assert np.linalg.norm(carried) > 1.0
+    np.testing.assert_allclose(result.root_offset_m[-1, :2], np.mean(moves[-2:], axis=0), atol=0.1)
+
+
 def test_estimated_ground_keeps_each_points_clearance_above_the_sole():
     # Captured 0.2 m up; the estimate puts the ground at the planted ball (and toe tip) level.
     motion = synthetic_walk(Plan(), ground=0.2, noise_m=0.001, seed=5)
@@ -203,10 +246,15 @@ def test_root_offset_follows_the_slope_smoothly(walk, contacts):
     middle = slice(
         60, walk.num_frames - 60
     )  # away from the clip's ends, where the filter holds the level
-    fit = np.polyfit(x[middle], result.root_offset_m[middle], 1)
+    lift = result.root_offset_m[:, 2]
+    fit = np.polyfit(x[middle], lift[middle], 1)
     assert fit[0] == pytest.approx(grade, rel=0.02)  # rises with the ground, metre for metre walked
-    assert np.max(np.abs(np.polyval(fit, x[middle]) - result.root_offset_m[middle])) < 0.01
-    assert np.max(np.abs(np.diff(result.root_offset_m, 2))) < 2e-4  # no steps from frame to frame
+    assert np.max(np.abs(np.polyval(fit, x[middle]) - lift[middle])) < 0.01
+    assert np.max(np.abs(np.diff(result.root_offset_m, 2, axis=0))) < 2e-4  # no steps frame to frame
+    # No step is restepped on an 8 degree slope, so the root is not moved along it; the footprints'
+    # turn with the slope about their centres moves them by millimetres.
+    assert not any(f.restepped for f in result.footprints)
+    assert np.max(np.abs(result.root_offset_m[:, :2])) < 0.005
 
 
 def test_root_offset_does_not_bob_at_the_step_frequency(walk, contacts):
@@ -216,10 +264,10 @@ def test_root_offset_does_not_bob_at_the_step_frequency(walk, contacts):
     balls = point_positions(placement.apply(walk), ["left_ball", "right_ball"])
     middle_y = float(np.mean(np.median(balls[..., 1], axis=0)))  # between the two feet's tracks
     result = transplant(walk, contacts, Banked(0.05, middle_y), place=placement)
-    raw = root_height_offset(
+    raw = root_offset(
         result.source_constraints, result.constraints, walk.num_frames, smoothing_s=0.0
-    )
-    smooth = result.root_offset_m
+    )[:, 2]
+    smooth = result.root_offset_m[:, 2]
     # Bobbing: the change over half a stride (left stance to right stance), away from the clip's ends
     # by two filter widths (the clip starts and ends on the high left foot).
     half = int(np.mean([c.end - c.first for c in gait_cycles(contacts)]) / 2)

@@ -21,7 +21,7 @@ from physedit.contacts.signals import ContactThresholds
 from physedit.contacts.transplant import (
     TransplantResult,
     constraints_from_contacts,
-    root_height_offset,
+    root_offset,
     transplant,
 )
 
@@ -56,7 +56,7 @@ __all__ = [
     "place_along_x",
     "point_positions",
     "read_constraints",
-    "root_height_offset",
+    "root_offset",
     "step_footprints",
     "summarize",
     "transplant",

@@ -18,6 +18,13 @@ a whole stair riser apart when they land on different treads), and no pose meets
 3. raised or lowered so every point is at least its clearance (its height above the capture
    ground, at least zero) above the terrain, one of them exactly: a foot that still spans a riser
    stands on the higher tread.
+
+The footprints are moved in time order, and a step keeps to a stair's rise: where a footprint would
+stand more than MAX_STEP_RISE_M above or below the one before it (than the clip's own step did, if
+more), it is shifted along the foot by the smallest amount, up to MAX_RESTEP_M, that puts it on
+even ground within that rise (where none does, on the even ground within reach that comes nearest
+it), and every later footprint carries that shift. A walking step of 0.6-0.9 m spans two or three
+30 cm treads; kept, it would climb 32-48 cm, and the walk takes one tread per step instead.
 """
 
 from __future__ import annotations
@@ -47,6 +54,16 @@ SOLE_MARGIN_M = 0.02
 #: Spacing of the shifts tried [m] and of the terrain samples along the sole line [m].
 SHIFT_STEP_M = 0.005
 SOLE_SAMPLE_M = 0.02
+#: Largest rise or drop [m] from one footprint to the next that a step is given: a stair's riser
+#: (15-18 cm; building codes allow about 20 cm). The shipped flights have 16 cm risers, their plateau
+#: a 15 cm step, their rubble blocks up to 10 cm and bumps and slopes rise under 10 cm per step.
+MAX_STEP_RISE_M = 0.2
+#: Farthest a footprint is shifted along the foot to keep a step within MAX_STEP_RISE_M [m]: enough to
+#: take the shared walks' longest steps (0.86 m) down to one 30 cm tread.
+MAX_RESTEP_M = 0.8
+#: Resolution [m] at which a restep compares how far candidates overshoot the allowed rise: among
+#: those that overshoot it by as little (all by nothing, usually), the smallest shift wins.
+RISE_RESOLUTION_M = 0.01
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,7 +78,9 @@ class Footprint:
         names: The foot's points, e.g. ("left_heel", "left_ball", "left_toe").
         positions: Shape (P, 3), the points' positions in [m], world, Z up.
         held: Per planted point name, the (first, last) frames it rests at its place (inclusive).
-        shift_m: How far it was shifted along the foot to stand on even ground [m] (0 in the clip).
+        shift_m: How far it was shifted along the foot to stand on even ground [m] (0 in the clip),
+            this footprint's own shift (not what it carries from earlier restepped footprints).
+        restepped: Whether it was shifted to keep its step within the largest rise (MAX_STEP_RISE_M).
     """
 
     foot: str
@@ -72,6 +91,7 @@ class Footprint:
     positions: np.ndarray
     held: dict[str, tuple[int, int]]
     shift_m: float = 0.0
+    restepped: bool = False
 
     def position(self, name: str) -> np.ndarray:
         """Shape (3,), the position of one of its points [m]."""
@@ -188,34 +208,128 @@ def _unit(vectors: np.ndarray) -> np.ndarray:
 
 
 def onto_terrain(
-    footprint: Footprint,
+    footprints: tuple[Footprint, ...],
     terrain: Ground,
     source_ground: Ground,
     max_shift_m: float = MAX_SHIFT_M,
-) -> tuple[Footprint, np.ndarray]:
-    """The footprint moved onto ``terrain`` as a rigid body (module docstring, steps 1-3).
+    max_rise_m: float = MAX_STEP_RISE_M,
+) -> tuple[tuple[Footprint, ...], tuple[np.ndarray, ...]]:
+    """A clip's footprints moved onto ``terrain`` in time order, each as a rigid body (module
+    docstring).
 
     Args:
-        footprint: A footprint in the (placed) clip.
+        footprints: The footprints of a (placed) clip, any order.
         terrain: The terrain (height_at / normal_at).
         source_ground: The ground the clip was captured on, in the same (placed) frame.
         max_shift_m: Largest shift along the foot onto even ground [m]; 0 for none.
+        max_rise_m: Largest rise or drop from one footprint to the next [m] kept by shifting a
+            footprint up to MAX_RESTEP_M along the foot; inf for none.
 
     Returns:
-        The moved footprint, and the rotation (4,) it was turned by (for held orientations).
+        The moved footprints in time order, and the rotation (4,) each was turned by (for held
+        orientations).
     """
-    points = footprint.positions
+    moved, turns = [], []
+    carried = np.zeros(2)
+    previous = None  # (height in the clip, height on the terrain) of the footprint before
+    for footprint in sorted(footprints, key=lambda f: f.first):
+        points, turn = _turned(footprint.positions, terrain, source_ground)
+        points[:, :2] += carried
+        clearance = np.maximum(
+            footprint.positions[:, 2] - source_ground.height_at(footprint.positions[:, :2]), 0.0
+        )
+        rise = None
+        if previous is not None and np.isfinite(max_rise_m):
+            allowed = max(max_rise_m, abs(_height(footprint.positions) - previous[0]))
+            rise = (previous[1], allowed)
+        shift, restepped = _shift(points, clearance, terrain, max_shift_m, rise)
+        heading = _heading(points)
+        points[:, :2] += shift * heading
+        points[:, 2] += _lift(points[None], clearance, terrain)[0]
+        if restepped:
+            carried = carried + shift * heading
+        moved.append(replace(footprint, positions=points, shift_m=shift, restepped=restepped))
+        turns.append(turn)
+        previous = (_height(footprint.positions), _height(points))
+    return tuple(moved), tuple(turns)
+
+
+def _turned(points: np.ndarray, terrain: Ground, source_ground: Ground) -> tuple[np.ndarray, np.ndarray]:
+    """The points turned about their centre from the capture ground's normal to the terrain's, and
+    the rotation (4,)."""
     xy = points[:, :2]
-    clearance = np.maximum(points[:, 2] - source_ground.height_at(xy), 0.0)
     source_up = _unit(source_ground.normal_at(xy).mean(axis=0))
     terrain_up = _unit(terrain.normal_at(xy).mean(axis=0))
     turn = alignment(source_up, terrain_up)
     centre = points.mean(axis=0)
-    moved = rotations.rotate(turn, points - centre) + centre
-    shift = _shift_onto_even_ground(moved, terrain, max_shift_m) if max_shift_m > 0 else 0.0
-    moved[:, :2] += shift * _heading(moved)
-    moved[:, 2] += np.max(terrain.height_at(moved[:, :2]) + clearance - moved[:, 2])
-    return replace(footprint, positions=moved, shift_m=float(shift)), turn
+    return rotations.rotate(turn, points - centre) + centre, turn
+
+
+def _height(points: np.ndarray) -> float:
+    """A footprint's height: its points' mean z [m]."""
+    return float(points[:, 2].mean())
+
+
+def _lift(points: np.ndarray, clearance: np.ndarray, terrain: Ground) -> np.ndarray:
+    """Shape (N,): how far each of N placements (N, P, 3) of a footprint must be raised (lowered,
+    where negative) to stand at its points' clearances (P,) with one point exactly there [m]."""
+    ground = np.asarray(terrain.height_at(points[..., :2], outside="nan"), dtype=float)
+    return np.max(ground + clearance - points[..., 2], axis=-1)
+
+
+def _shift(
+    points: np.ndarray,
+    clearance: np.ndarray,
+    terrain: Ground,
+    max_shift_m: float,
+    rise: tuple[float, float] | None,
+) -> tuple[float, bool]:
+    """The shift along the foot [m] of a footprint at ``points`` (P, 3), and whether it was restepped.
+
+    The smallest shift within ``max_shift_m`` that puts its sole line over even ground (0 when none
+    does); if ``rise`` = (height before, allowed rise) and that leaves the footprint's height more
+    than the allowed rise from the height before, the smallest shift within MAX_RESTEP_M that puts it
+    on even ground within it (or, where none does, as near it as even ground within reach allows).
+    """
+    shift = _first_shift(points, terrain, max_shift_m, None) if max_shift_m > 0 else None
+    shift = 0.0 if shift is None else shift
+    if rise is None:
+        return shift, False
+    height = _height(points) + _lift(points[None], clearance, terrain)[0]
+    if _overshoot(np.array([height]), *rise)[0] == 0:
+        return shift, False
+    restep = _first_shift(points, terrain, MAX_RESTEP_M, (clearance, *rise))
+    return (shift, False) if restep is None or restep == shift else (restep, True)
+
+
+def _overshoot(heights: np.ndarray, before: float, allowed: float) -> np.ndarray:
+    """How far footprints at ``heights`` (N,) rise or drop more than ``allowed`` from ``before``, in
+    whole RISE_RESOLUTION_M (a step the clip itself took, exactly as high, overshoots by none)."""
+    return np.round(np.maximum(np.abs(heights - before) - allowed, 0.0) / RISE_RESOLUTION_M)
+
+
+def _first_shift(points, terrain, reach_m, rise) -> float | None:
+    """The smallest shift along the foot within ``reach_m`` [m] that puts the sole line over even
+    ground, None when none does; with ``rise`` = (clearances, height before, allowed rise), the
+    smallest of those that overshoot the allowed rise from the height before by the least (to
+    RISE_RESOLUTION_M)."""
+    heel, toe, heading = sole_line(points, SOLE_MARGIN_M)
+    steps = int(np.floor(reach_m / SHIFT_STEP_M + 1e-9))
+    magnitudes = np.arange(steps + 1) * SHIFT_STEP_M
+    shifts = np.concatenate([[0.0], np.ravel(np.column_stack([-magnitudes[1:], magnitudes[1:]]))])
+    offsets = shifts[:, None] * heading
+    good = unevenness(terrain, heel + offsets, toe + offsets) <= EVEN_TOLERANCE_M
+    if not good.any():
+        return None
+    if rise is None:
+        return float(shifts[int(np.argmax(good))])
+    clearance, before, allowed = rise
+    placements = np.repeat(points[None], len(shifts), axis=0)
+    placements[..., :2] += offsets[:, None, :]
+    heights = placements[..., 2].mean(axis=1) + _lift(placements, clearance, terrain)
+    overshoot = _overshoot(heights, before, allowed)
+    overshoot = np.where(good & np.isfinite(overshoot), overshoot, np.inf)
+    return float(shifts[int(np.argmin(overshoot))])  # the first (smallest shift) of the least
 
 
 def sole_line(points: np.ndarray, margin_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -262,15 +376,3 @@ def unevenness(terrain: Ground, start: np.ndarray, end: np.ndarray) -> np.ndarra
     fitted = heights.mean(axis=1, keepdims=True) + slope[:, None] * centred
     spread = np.abs(heights - fitted).max(axis=1)
     return np.where(np.isfinite(spread), spread, np.inf)
-
-
-def _shift_onto_even_ground(points: np.ndarray, terrain: Ground, max_shift_m: float) -> float:
-    """The smallest shift along the foot [m] (within max_shift_m) that puts the sole line over
-    even ground; 0 when it is even already or no shift makes it so."""
-    heel, toe, heading = sole_line(points, SOLE_MARGIN_M)
-    steps = int(np.floor(max_shift_m / SHIFT_STEP_M + 1e-9))
-    magnitudes = np.arange(steps + 1) * SHIFT_STEP_M
-    shifts = np.concatenate([[0.0], np.ravel(np.column_stack([-magnitudes[1:], magnitudes[1:]]))])
-    offsets = shifts[:, None] * heading
-    even = unevenness(terrain, heel + offsets, toe + offsets) <= EVEN_TOLERANCE_M
-    return float(shifts[int(np.argmax(even))]) if even.any() else 0.0

@@ -2,8 +2,9 @@
 
 Each step's footprint (``footprints``) is moved onto the terrain as one rigid body, keeping its
 clearance above the ground the clip was captured on; the step's planted points take their targets
-from it. The root follows the terrain under the stance feet, low-passed so the body does not bob
-at the frequency of the bumps.
+from it. The root follows the stance feet (up and down with the terrain under them, and along it
+where steps were shortened onto stairs), low-passed so the body does not bob at the frequency of
+the bumps.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from physedit.contacts.constraints import Constraint, ConstraintSet
 from physedit.contacts.footpoints import FEET, FOOT_POINT_NAMES
 from physedit.contacts.footprints import (
     MAX_SHIFT_M,
+    MAX_STEP_RISE_M,
     Footprint,
     onto_terrain,
     placed,
@@ -41,13 +43,13 @@ class TransplantResult:
     """A clip made ready for editing on a terrain.
 
     Attributes:
-        motion: The clip after the placement, its root raised by ``root_offset_m``: the edit's start.
+        motion: The clip after the placement, its root moved by ``root_offset_m``: the edit's start.
         constraints: The contact targets on the terrain (the placement recorded in them).
         source_constraints: The same constraints with the targets of the original clip.
         placement: The rigid placement applied, or None.
-        root_offset_m: Shape (T,), vertical root offset added [m].
-        footprints: The steps' footprints on the terrain (``shift_m`` says which were moved along
-            the foot onto even ground).
+        root_offset_m: Shape (T, 3), root offset added [m] (``root_offset``).
+        footprints: The steps' footprints on the terrain, in time order (``shift_m`` says which were
+            moved along the foot, ``restepped`` which to keep a step's rise).
     """
 
     motion: Motion
@@ -104,17 +106,18 @@ def _footprint_of(footprints: tuple[Footprint, ...], foot: str, frame: int) -> F
     return next((f for f in footprints if f.foot == foot and f.first <= frame <= f.last), None)
 
 
-def root_height_offset(
+def root_offset(
     source: ConstraintSet,
     moved: ConstraintSet,
     num_frames: int,
     smoothing_s: float = ROOT_SMOOTHING_S,
 ) -> np.ndarray:
-    """The vertical root offset that carries the clip over the terrain under its stance feet.
+    """The root offset that carries the clip over the terrain with its stance feet.
 
-    Per frame, the mean over the feet on the ground of how far their targets were raised (each foot
-    the mean of its active foot point constraints); frames with no foot constraint are interpolated;
-    then a Gaussian low-pass of standard deviation ``smoothing_s``.
+    Per frame, the mean over the feet on the ground of how far their targets were moved (each foot
+    the mean of its active foot point constraints): raised onto the terrain, and along it where a
+    step was restepped; frames with no foot constraint are interpolated; then a Gaussian low-pass of
+    standard deviation ``smoothing_s``.
 
     Args:
         source: Targets in the original clip.
@@ -123,31 +126,30 @@ def root_height_offset(
         smoothing_s: Low-pass standard deviation [s]; 0 for none.
 
     Returns:
-        Shape (T,), offset in [m]; zeros when no foot is constrained.
+        Shape (T, 3), offset in [m]; zeros when no foot is constrained.
     """
     if smoothing_s < 0:
         raise ParameterError(f"smoothing_s must be >= 0, got {smoothing_s}")
     if len(source) != len(moved) or any(
         (a.point, a.first) != (b.point, b.first) for a, b in zip(source, moved)
     ):
-        raise ParameterError(
-            "root_height_offset needs the source constraints and the same constraints moved"
-        )
-    sums, counts = np.zeros((len(FEET), num_frames)), np.zeros((len(FEET), num_frames))
+        raise ParameterError("root_offset needs the source constraints and the same constraints moved")
+    sums, counts = np.zeros((len(FEET), num_frames, 3)), np.zeros((len(FEET), num_frames, 1))
     for before, after in zip(source, moved):
         if before.point in FOOT_POINT_NAMES:
             foot = FEET.index(before.point.split("_", 1)[0])
-            sums[foot, before.first : before.last + 1] += after.target[2] - before.target[2]
+            sums[foot, before.first : before.last + 1] += after.target - before.target
             counts[foot, before.first : before.last + 1] += 1
     down = counts > 0
     if not down.any():
-        return np.zeros(num_frames)
+        return np.zeros((num_frames, 3))
     per_foot = sums / np.maximum(counts, 1)
     offset = (per_foot * down).sum(axis=0) / np.maximum(down.sum(axis=0), 1)
-    known = np.flatnonzero(down.any(axis=0))
-    offset = np.interp(np.arange(num_frames), known, offset[known])
+    known = np.flatnonzero(down.any(axis=0)[:, 0])
+    frames = np.arange(num_frames)
+    offset = np.column_stack([np.interp(frames, known, offset[known, axis]) for axis in range(3)])
     return (
-        gaussian_filter1d(offset, smoothing_s * source.fps, mode="nearest")
+        gaussian_filter1d(offset, smoothing_s * source.fps, axis=0, mode="nearest")
         if smoothing_s > 0
         else offset
     )
@@ -161,13 +163,15 @@ def transplant(
     orientation: bool = False,
     root_smoothing_s: float = ROOT_SMOOTHING_S,
     max_shift_m: float = MAX_SHIFT_M,
+    max_rise_m: float = MAX_STEP_RISE_M,
 ) -> TransplantResult:
     """Move a clip's contacts onto a terrain and give the clip its initial root placement there.
 
     Every step's footprint is moved onto the terrain as a rigid body (``footprints.onto_terrain``:
     turned with the terrain's normal, shifted along the foot onto even ground where a riser or an
-    edge is under it, at its clearance on the highest ground under it); the step's constraints take
-    their targets from it.
+    edge is under it, at its clearance on the highest ground under it; a step that would rise or drop
+    more than ``max_rise_m`` shortened or lengthened, the later steps following); the step's
+    constraints take their targets from it.
 
     Args:
         motion: The clip.
@@ -176,8 +180,10 @@ def transplant(
         place: True to lay the root path along +x through the origin (place_along_x), where the shipped
             terrains have their features; a Placement to use that one; False to keep the clip where it is.
         orientation: Hold the feet's orientation, turned with the terrain normal, in flat-foot phases.
-        root_smoothing_s: Low-pass of the vertical root offset [s].
+        root_smoothing_s: Low-pass of the root offset [s].
         max_shift_m: Largest shift of a footprint along the foot onto even ground [m]; 0 for none.
+        max_rise_m: Largest rise or drop from one footprint to the next, kept by shifting the
+            footprint (and the ones after it) along the foot [m]; inf for none.
 
     Raises:
         ParameterError: A footprint falls outside the terrain.
@@ -189,17 +195,14 @@ def transplant(
     in_clip = step_footprints(motion, contacts)
     source = constraints_from_contacts(motion, contacts, orientation, in_clip)
     ground = contacts.ground if placement is None else PlacedGround(contacts.ground, placement)
-    moved, turns = [], {}
-    for footprint in in_clip:
-        on_terrain, turn = onto_terrain(
-            placed(footprint, placement) if placement is not None else footprint,
-            terrain,
-            ground,
-            max_shift_m,
-        )
-        moved.append(on_terrain)
-        turns[footprint.foot, footprint.first] = turn
-    moved = tuple(moved)
+    moved, turned_by = onto_terrain(
+        tuple(placed(f, placement) for f in in_clip) if placement is not None else in_clip,
+        terrain,
+        ground,
+        max_shift_m,
+        max_rise_m,
+    )
+    turns = {(f.foot, f.first): turn for f, turn in zip(moved, turned_by)}
     if moved and not np.all(np.isfinite(np.concatenate([f.positions for f in moved]))):
         raise ParameterError(
             "some footprints fall outside the terrain; place the clip on it first (place=True)"
@@ -214,12 +217,15 @@ def transplant(
             held = rotations.multiply(turns[footprint.foot, footprint.first], held)
         targets.append(c.with_target(footprint.position(c.point), held))
     moved_constraints = source.with_constraints(targets, placement)
-    offset = root_height_offset(source, moved_constraints, motion.num_frames, root_smoothing_s)
+    placed_source = (
+        source.with_constraints([c.with_target(placement.apply_points(c.target)) for c in source])
+        if placement is not None
+        else source
+    )
+    offset = root_offset(placed_source, moved_constraints, motion.num_frames, root_smoothing_s)
     start = placement.apply(motion) if placement is not None else motion
-    root = start.root_translation.copy()
-    root[:, 2] += offset
     return TransplantResult(
-        start.with_arrays(root_translation=root),
+        start.with_arrays(root_translation=start.root_translation + offset),
         moved_constraints,
         source,
         placement,

@@ -29,7 +29,7 @@ from physedit.contacts import (
     detect_contacts,
     find_foot_points,
     point_positions,
-    root_height_offset,
+    root_offset,
     transplant,
 )
 from physedit.editing.displacement import apply_displacement
@@ -113,7 +113,7 @@ class Prepared:
     problem: EditProblem
 
     def baseline(self) -> Motion:
-        """The start raised by the initial root offset: the clip on the terrain before any edit."""
+        """The start moved by the initial root offset: the clip on the terrain before any edit."""
         joints = self.start.skeleton.num_joints
         return apply_displacement(
             self.start, self.problem.root_offset, np.zeros((self.start.num_frames, joints, 3))
@@ -130,24 +130,23 @@ def prepare(
 ) -> Prepared:
     """The first half of ``edit`` (same arguments): constraints on the terrain, flattened for a solver."""
     foot_points = foot_points or find_foot_points(motion.skeleton)
-    root_offset = np.zeros((motion.num_frames, 3))
     if constraints is None:
         moved = transplant(
             motion, detect_contacts(motion, points=foot_points), terrain, place=place
         )
         start = moved.placement.apply(motion) if moved.placement else motion
         constraints = moved.constraints
-        root_offset[:, 2] = moved.root_offset_m
+        offset = moved.root_offset_m
     else:
         constraints.check_against(motion)
         start = constraints.placement.apply(motion) if constraints.placement else motion
-        root_offset[:, 2] = root_height_offset(
+        offset = root_offset(
             _where_they_were(start, constraints, foot_points), constraints, motion.num_frames
         )
     problem = EditProblem(
         samples=constraint_samples(motion.skeleton, constraints, foot_points),
         foot_points=foot_point_set(motion.skeleton, foot_points),
-        root_offset=root_offset,
+        root_offset=offset,
     )
     return Prepared(start, constraints, problem)
 
@@ -188,7 +187,7 @@ def _where_they_were(
     start: Motion, constraints: ConstraintSet, foot_points: FootPoints
 ) -> ConstraintSet:
     """The constraints with each target replaced by where its point was in ``start`` (median over
-    the constraint's frames): the source that root_height_offset measures the terrain's lift from."""
+    the constraint's frames): the source that root_offset measures the targets' moves from."""
     items = list(constraints)
     if not items:
         return constraints
