@@ -4,7 +4,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from physedit import ParameterError, edit, read_bvh
+from physedit import ParameterError, check, edit, read_bvh
 from physedit.contacts import (
     Constraint,
     ConstraintSet,
@@ -72,6 +72,17 @@ def test_edit_meets_the_acceptance_figures(results, terrains, clip, terrain):
     # The clip really moved onto the terrain: the feet went up the stairs / over the bumps.
     assert figures.root_change_max_mm > 50
     assert result.report.converged and result.report.solver == "spline"
+
+
+@pytest.mark.parametrize("clip", ["02_01-walk", "07_12-brisk_walk"])
+def test_a_walk_edited_up_the_stairs_keeps_its_legs_out_of_the_steps(results, terrains, clip):
+    # Independent of the editor's own foot points: the physics check probes every geom of the
+    # humanoid. With each step restepped onto the next tread, no shin or knee reaches into a step;
+    # kept at their flat-ground length, the steps climbed two or three risers and the swing leg's
+    # shin went 72-73 mm into a stair's nose.
+    report = check(results[clip, "stairs_up"].motion, terrain=terrains["stairs_up"])
+    assert report["penetration_body_max"] <= report.metric("penetration_body_max").threshold
+    assert report["penetration_body_frames"] <= report.metric("penetration_body_frames").threshold
 
 
 def test_planted_points_sit_on_the_terrain(results, terrains):
