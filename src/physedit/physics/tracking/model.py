@@ -8,7 +8,8 @@ and changes only what tracking needs:
   between them (the Hips) can spin against its children almost for free, which makes the dynamics
   ill-conditioned without moving the skeleton;
 - the time step divides the reference's frame time into whole steps of about ``timestep`` [s], with
-  MuJoCo's implicitfast integrator and dense constraint Jacobians (the servo reads them);
+  MuJoCo's implicitfast integrator; constraint Jacobians are dense with the motors (the servo reads
+  them) and sparse with the position servos (faster steps);
 - ``actuators="position"`` replaces the humanoid's motors by position servos (the sampler's plant),
   with gains low enough to stay stable when their force saturates (see ``servo_gains``);
 - ``residual=True`` adds six motors on the free joint: the root residual wrench;
@@ -161,7 +162,9 @@ def build_tracking_model(
             spec.delete(joint)
     spec.option.timestep = 1.0 / (motion.fps * steps)
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.option.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+    # The servo reads the constraint Jacobian as a dense matrix; the sampler's rollouts only step,
+    # and with sparse Jacobians a step of the 84-DoF CMU humanoid takes about a third less time.
+    spec.option.jacobian = mujoco.mjtJacobian.mjJAC_DENSE if actuators == "motor" else mujoco.mjtJacobian.mjJAC_SPARSE
     if actuators == "position":
         _add_position_servos(spec, humanoid, motion, spec.option.timestep)
     if residual:
