@@ -9,6 +9,8 @@ start speed); a reference that sinks at 2 m/s from 0.5 s on leaves a body standi
 from __future__ import annotations
 
 import functools
+import os
+import tempfile
 from dataclasses import replace
 
 import mujoco
@@ -143,21 +145,31 @@ def test_sampler_holds_a_standing_pose():
 
 @functools.cache
 def bundled_walk_sampled_on(ground: str):  # noqa: ANN201
-    """The sampler's run of the bundled CMU walk, whole (2.85 s, five steps), on z = 0 or its captured floor."""
+    """The sampler's run of the bundled CMU walk, whole (2.85 s, five steps), on z = 0 or its captured
+    floor, and what the run printed on stderr (file descriptor 2, where MuJoCo's C code writes)."""
     motion = bundled("02_01-walk.bvh")
-    return track(motion, captured_terrain(motion) if ground == "captured" else None, controller="sampling")
+    with tempfile.TemporaryFile() as printed:
+        saved = os.dup(2)
+        os.dup2(printed.fileno(), 2)
+        try:
+            result = track(motion, captured_terrain(motion) if ground == "captured" else None, controller="sampling")
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+        printed.seek(0)
+        return result, printed.read().decode(errors="replace")
 
 
-def test_sampler_tracks_a_captured_walk_to_its_end(capfd):
+def test_sampler_tracks_a_captured_walk_to_its_end():
     # On z = 0 the benchmark's figure is 63.0 mm (66.5 mm with offsets on the trunk too). The
     # default settings matter here: with a 0.1 s look-ahead the walk fell at 1.4 s.
-    result = bundled_walk_sampled_on("z0")
+    result, printed = bundled_walk_sampled_on("z0")
     assert result.fall is None
     assert result["tracked_share"] == 1.0
     assert result["mpjpe_global"] < 80.0  # mm
     search = result.meta["sampler"]
     assert search["rollouts"] == 128 * 29 and search["restart"] == 0  # 29 windows of 0.1 s in 2.85 s, once
-    assert "unstable" not in capfd.readouterr().err  # diverged rollouts are counted, not printed
+    assert "unstable" not in printed  # diverged rollouts are counted, not printed
 
 
 def test_sampler_tracks_the_walk_closer_on_the_floor_it_was_captured_on():
@@ -165,7 +177,8 @@ def test_sampler_tracks_the_walk_closer_on_the_floor_it_was_captured_on():
     # stands that much lower than the reference. Its captured floor is a plane, simulated as one.
     floor = captured_terrain(bundled("02_01-walk.bvh"))
     assert floor.plane is not None and floor.plane[0][2] == pytest.approx(0.04, abs=0.01)
-    on_floor, on_zero = bundled_walk_sampled_on("captured"), bundled_walk_sampled_on("z0")
+    (on_floor, printed), (on_zero, _) = bundled_walk_sampled_on("captured"), bundled_walk_sampled_on("z0")
+    assert "unstable" not in printed
     assert on_floor.fall is None
     assert on_floor["mpjpe_global"] < 50.0  # mm; the benchmark's figure is 37.8 mm
     assert on_floor["root_position_error_mean"] < on_zero["root_position_error_mean"] - 0.01  # m
