@@ -161,7 +161,7 @@ def bundled_walk_sampled_on(ground: str):  # noqa: ANN201
 
 
 def test_sampler_tracks_a_captured_walk_to_its_end():
-    # On z = 0 the benchmark's figure is 63.0 mm (66.5 mm with offsets on the trunk too). The
+    # On z = 0 the benchmark's figure was 63.0 mm (2026-12-20, dense Jacobians). The
     # default settings matter here: with a 0.1 s look-ahead the walk fell at 1.4 s.
     result, printed = bundled_walk_sampled_on("z0")
     assert result.fall is None
@@ -180,7 +180,7 @@ def test_sampler_tracks_the_walk_closer_on_the_floor_it_was_captured_on():
     (on_floor, printed), (on_zero, _) = bundled_walk_sampled_on("captured"), bundled_walk_sampled_on("z0")
     assert "unstable" not in printed
     assert on_floor.fall is None
-    assert on_floor["mpjpe_global"] < 50.0  # mm; the benchmark's figure is 37.8 mm
+    assert on_floor["mpjpe_global"] < 50.0  # mm; the benchmark's figure is 39.3 mm (2026-12-21)
     assert on_floor["root_position_error_mean"] < on_zero["root_position_error_mean"] - 0.01  # m
 
 
