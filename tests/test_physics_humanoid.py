@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from physics_samples import generic_skeleton, walk, walk_humanoid
 
-from physedit.contacts import find_foot_points
+from physedit.contacts import find_foot_points, heel_backs
 from physedit.errors import ParameterError
 from physedit.motion import Skeleton
 from physedit.physics import build_humanoid, segment_masses, segment_skeleton, shared_humanoid
@@ -131,6 +131,21 @@ def test_soles_pass_through_the_contact_points():
         on_sole = rest[joint] + offset
         assert np.cross(ankle - on_sole, normal) == pytest.approx(np.zeros(3), abs=1e-9)
         assert foot.length == pytest.approx(0.245, abs=0.01)  # an adult foot
+
+
+def test_the_editors_heel_backs_are_the_back_edge_of_the_heel_box():
+    # contacts.heel_backs finds the back of each heel from the foot points alone (the leg's direction
+    # from the ankle's parent, not the hip); the humanoid's heel box has its back edge there.
+    humanoid = walk_humanoid()
+    skeleton = humanoid.skeleton
+    backs = {point.name: point for point in heel_backs(skeleton, find_foot_points(skeleton))}
+    for foot in humanoid.feet:
+        box = foot.boxes[0]
+        edge = box.center - box.half_sizes[0] * box.axes[0] - box.half_sizes[2] * box.axes[2]
+        back = backs[f"{foot.side}_heel_back"]
+        assert skeleton.index(back.joint) == box.joint
+        np.testing.assert_allclose(back.offset, edge, atol=2e-4)  # m
+        assert np.linalg.norm(edge) > 0.05  # well behind and below the ankle it moves with
 
 
 def test_other_body_mass_scales_masses_and_torques():

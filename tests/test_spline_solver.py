@@ -11,6 +11,7 @@ from physedit.contacts import (
     constraints_from_contacts,
     detect_contacts,
     find_foot_points,
+    heel_backs,
 )
 from physedit.editing import spline_solver
 from physedit.editing.edit import constraint_samples, evaluate_result, foot_point_set, prepare
@@ -21,7 +22,7 @@ from physedit.editing.evaluation import (
     high_frequency_energy,
     rotation_jerk,
 )
-from physedit.editing.samples import ConstraintSamples, EditProblem
+from physedit.editing.samples import ConstraintSamples, EditProblem, PointSet
 from physedit.motion import rotations, world_poses
 from physedit.terrain import flat, shipped
 
@@ -83,6 +84,26 @@ def test_a_walk_edited_up_the_stairs_keeps_its_legs_out_of_the_steps(results, te
     report = check(results[clip, "stairs_up"].motion, terrain=terrains["stairs_up"])
     assert report["penetration_body_max"] <= report.metric("penetration_body_max").threshold
     assert report["penetration_body_frames"] <= report.metric("penetration_body_frames").threshold
+
+
+def test_a_swinging_heel_is_kept_from_reaching_deep_into_the_steps(results, clips, terrains):
+    # The back of the heel (where the humanoid's heel box ends) is no foot point: unchecked, it
+    # catches a tread's nose as the foot swings past or comes down onto the next tread.
+    stairs = terrains["stairs_up"]
+    skeleton = clips["02_01-walk"].skeleton
+    backs = heel_backs(skeleton, find_foot_points(skeleton))
+    points = PointSet(tuple(b.name for b in backs), [skeleton.index(b.joint) for b in backs], [b.offset for b in backs])
+
+    def deepest_while_free(result):
+        depth = -stairs.vertical_distance(points.positions(world_poses(result.motion)))  # (T, 2)
+        free = np.ones(depth.shape, bool)
+        for c in result.constraints:
+            free[c.first : c.last + 1, [b.name.startswith(c.point.split("_")[0]) for b in backs]] = False
+        return depth[free].max()
+
+    assert deepest_while_free(results["02_01-walk", "stairs_up"]) <= spline_solver.HEEL_BACK_DEPTH_M + 0.002
+    unchecked = edit(clips["02_01-walk"], stairs, heel_back_depth_m=None)
+    assert deepest_while_free(unchecked) > 0.04
 
 
 def test_planted_points_sit_on_the_terrain(results, terrains):

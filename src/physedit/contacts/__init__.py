@@ -10,6 +10,7 @@ from physedit.contacts.footpoints import (
     FootPoint,
     FootPoints,
     find_foot_points,
+    heel_backs,
     point_positions,
 )
 from physedit.contacts.footprints import Footprint, onto_terrain, step_footprints
@@ -50,6 +51,7 @@ __all__ = [
     "detect_contacts",
     "estimate_ground",
     "find_foot_points",
+    "heel_backs",
     "fit_floor",
     "gait_cycles",
     "onto_terrain",

@@ -32,6 +32,50 @@ HEEL_EXTENSION = 1 / 3
 
 
 @dataclass(frozen=True)
+class RestSole:
+    """A foot's sole in the rest pose ([m], world axes, Z up): the plane through the toe tip whose
+    normal is the leg's direction made perpendicular to the foot.
+
+    Attributes:
+        along: Shape (3,), unit, from heel to toe: along the toe bone (ball to tip), or, without
+            one, from the ankle towards the tip, level with the leg.
+        normal: Shape (3,), unit, up from the sole.
+        heel: Shape (3,), the ankle on the sole.
+        heel_to_tip: Distance from ``heel`` to the tip along the foot [m].
+        back: Shape (3,), the back of the heel: HEEL_EXTENSION of ``heel_to_tip`` behind ``heel``.
+    """
+
+    along: np.ndarray
+    normal: np.ndarray
+    heel: np.ndarray
+    heel_to_tip: float
+    back: np.ndarray
+
+    def on_sole(self, point: np.ndarray) -> np.ndarray:
+        """The point (3,) moved along the normal onto the sole."""
+        return point - np.dot(point - self.heel, self.normal) * self.normal
+
+
+def rest_sole(ankle: np.ndarray, up: np.ndarray, ball: np.ndarray | None, tip: np.ndarray) -> RestSole:
+    """The sole of a foot (``RestSole``) from rest positions (3,) of its ankle, ball (None: no toe
+    bone) and tip, and the leg's direction ``up`` (3,) from the ankle."""
+    up = _unit(up)
+    if ball is not None and np.linalg.norm(tip - ball) > 1e-6:
+        along = _unit(tip - ball)
+    else:
+        reach = tip - ankle
+        along = _unit(reach - np.dot(reach, up) * up)
+    normal = _unit(up - np.dot(up, along) * along)
+    heel = ankle - np.dot(ankle - tip, normal) * normal
+    heel_to_tip = float(np.dot(tip - heel, along))
+    return RestSole(along, normal, heel, heel_to_tip, heel - HEEL_EXTENSION * heel_to_tip * along)
+
+
+def _unit(vector: np.ndarray) -> np.ndarray:
+    return vector / np.linalg.norm(vector)
+
+
+@dataclass(frozen=True)
 class FootPoint:
     """A named point on a foot.
 
@@ -253,3 +297,27 @@ def point_positions(
                 f"{', '.join(motion.skeleton.joint_names)}"
             )
     return out
+
+
+def heel_backs(skeleton: Skeleton, foot_points: FootPoints) -> tuple[FootPoint, ...]:
+    """The back of each heel (``RestSole.back``) as a point on the heel point's joint, named
+    "left_heel_back": where the humanoid's heel box (``physics.feet``) has its back edge. Feet
+    without a toe tip are left out; the leg's direction is the ankle's parent joint's."""
+    rest = np.zeros((skeleton.num_joints, 3))
+    for joint in range(1, skeleton.num_joints):
+        rest[joint] = rest[skeleton.parents[joint]] + skeleton.offsets[joint]
+
+    def at(name: str) -> np.ndarray:
+        point = foot_points[name]
+        return rest[skeleton.index(point.joint)] + np.asarray(point.offset)
+
+    out = []
+    for foot in FEET:
+        if f"{foot}_toe" not in foot_points:
+            continue
+        heel_joint = skeleton.index(foot_points[f"{foot}_heel"].joint)
+        ankle = at(f"{foot}_heel")
+        up = rest[skeleton.parents[heel_joint]] - rest[heel_joint]
+        sole = rest_sole(ankle, up, at(f"{foot}_ball"), at(f"{foot}_toe"))
+        out.append(FootPoint(f"{foot}_heel_back", foot_points[f"{foot}_heel"].joint, tuple(sole.back - rest[heel_joint])))
+    return tuple(out)

@@ -28,6 +28,7 @@ from physedit.contacts import (
     FootPoints,
     detect_contacts,
     find_foot_points,
+    heel_backs,
     point_positions,
     root_offset,
     transplant,
@@ -146,6 +147,7 @@ def prepare(
     problem = EditProblem(
         samples=constraint_samples(motion.skeleton, constraints, foot_points),
         foot_points=foot_point_set(motion.skeleton, foot_points),
+        heel_backs=_point_set(motion.skeleton, heel_backs(motion.skeleton, foot_points)),
         root_offset=offset,
     )
     return Prepared(start, constraints, problem)
@@ -203,11 +205,15 @@ def _where_they_were(
 
 def foot_point_set(skeleton: Skeleton, foot_points: FootPoints) -> PointSet:
     """The foot points as joint indices and offsets."""
-    names = foot_points.names
+    return _point_set(skeleton, [foot_points[name] for name in foot_points.names])
+
+
+def _point_set(skeleton: Skeleton, points) -> PointSet:  # noqa: ANN001
+    """FootPoint-likes (name, joint, offset) as joint indices and offsets."""
     return PointSet(
-        names,
-        [skeleton.index(foot_points[name].joint) for name in names],
-        np.array([foot_points[name].offset for name in names], dtype=float).reshape(-1, 3),
+        tuple(point.name for point in points),
+        [skeleton.index(point.joint) for point in points],
+        np.array([point.offset for point in points], dtype=float).reshape(-1, 3),
     )
 
 

@@ -194,11 +194,14 @@ class EditProblem:
             tips); their name prefixes ("left_", "right_") also name the legs.
         root_offset: Shape (T, 3) or None: an initial smooth root displacement in [m] (the
             transplant's), applied before solving; None starts from the motion as it is.
+        heel_backs: The backs of the heels ("left_heel_back", ``contacts.heel_backs``), kept from
+            reaching deep into the terrain while their foot swings; None: not kept.
     """
 
     samples: ConstraintSamples
     foot_points: PointSet
     root_offset: np.ndarray | None = None
+    heel_backs: PointSet | None = None
 
     def __post_init__(self) -> None:
         if self.root_offset is not None:

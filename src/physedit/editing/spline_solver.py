@@ -42,6 +42,11 @@ SOLVER_NAME = "spline"
 
 #: Knot spacing [s] that clearance rounds start refining from: about a swing's duration.
 CLEARANCE_SPACING_S = 0.25
+#: How deep [m] the back of a swinging foot's heel may reach below the terrain: as deep as in the
+#: captured walks themselves, whose heel backs dip 13-26 mm below their floor as the heel comes
+#: down (the humanoid's heel box is a guess at the heel's shape), and no deeper: on stairs they
+#: catch a tread's nose 41-54 mm deep.
+HEEL_BACK_DEPTH_M = 0.03
 
 
 @dataclass(frozen=True)
@@ -68,6 +73,9 @@ class SplineOptions:
         clearance_pad_frames: Frames on each side of a penetration that also get clearance targets.
         clearance_smoothing_frames: Half-width of the envelope a free foot's lift follows in
             [frames] (a maximum filter, then a moving average: never less than a frame needs).
+        heel_back_depth_m: How deep below the terrain the back of a heel (``problem.heel_backs``)
+            may reach while nothing of its foot is held, in [m]; a foot reaching deeper is lifted
+            with the free foot's envelope. None: not checked.
     """
 
     tolerance_m: float = 1e-3
@@ -84,6 +92,7 @@ class SplineOptions:
     max_clearance_rounds: int = 8
     clearance_pad_frames: int = 2
     clearance_smoothing_frames: int = 3
+    heel_back_depth_m: float | None = HEEL_BACK_DEPTH_M
 
     @classmethod
     def from_kwargs(cls, **options: object) -> SplineOptions:
@@ -428,20 +437,22 @@ def _clearance_samples(
         if name in index:
             taken[frame, index[name]] = True
     below = (height < -opts.penetration_tolerance_m) & ~taken
-    if not below.any():
+    feet, foot = np.unique([name.split("_")[0] for name in points.names], return_inverse=True)
+    of_foot = foot[None, :] == np.arange(len(feet))[:, None]  # (F, P)
+    free = ~np.any(
+        taken[:, None, :] & of_foot[None], axis=2
+    )  # (T, F): nothing of the foot constrained
+    heel_back_lift = np.where(free, _heel_back_lift(poses, terrain, problem.heel_backs, feet, opts), 0.0)
+    if not below.any() and not heel_back_lift.any():
         return ConstraintSamples.empty()
     near = below.copy()
     for shift in range(1, opts.clearance_pad_frames + 1):
         near[shift:] |= below[:-shift]
         near[:-shift] |= below[shift:]
     near &= ~taken
-    feet, foot = np.unique([name.split("_")[0] for name in points.names], return_inverse=True)
-    of_foot = foot[None, :] == np.arange(len(feet))[:, None]  # (F, P)
-    free = ~np.any(
-        taken[:, None, :] & of_foot[None], axis=2
-    )  # (T, F): nothing of the foot constrained
     lift = np.where(near, np.maximum(opts.clearance_m - height, 0.0), 0.0)
     foot_lift = np.max(np.where(of_foot[None], lift[:, None, :], 0.0), axis=2)  # (T, F)
+    foot_lift = np.maximum(foot_lift, heel_back_lift)
     # A free foot is lifted along a smooth envelope of what its frames need (never less), so a
     # swing foot clears a tread edge in an arc instead of tracing the edge's profile.
     smooth = _envelope(np.where(free, foot_lift, 0.0), opts.clearance_smoothing_frames)
@@ -472,6 +483,21 @@ def _clearance_samples(
         np.full((len(frames), 4), np.nan),
         first + np.arange(len(frames)),
     )
+
+
+def _heel_back_lift(poses: WorldPoses, terrain, heel_backs, feet, opts: SplineOptions) -> np.ndarray:  # noqa: ANN001
+    """Shape (T, F): how far each foot of ``feet`` must rise for the back of its heel to reach no
+    deeper than ``opts.heel_back_depth_m`` below the terrain [m] (0 where unchecked)."""
+    out = np.zeros((len(poses.positions), len(feet)))
+    if heel_backs is None or opts.heel_back_depth_m is None:
+        return out
+    depth = -terrain.vertical_distance(heel_backs.positions(poses))  # (T, B), positive below
+    for column, name in enumerate(heel_backs.names):
+        side = name.split("_")[0]
+        if side in feet:
+            k = list(feet).index(side)
+            out[:, k] = np.maximum(out[:, k], depth[:, column] - opts.heel_back_depth_m)
+    return out
 
 
 def _envelope(values: np.ndarray, width: int) -> np.ndarray:

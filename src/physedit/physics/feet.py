@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from physedit.contacts.footpoints import HEEL_EXTENSION
+from physedit.contacts.footpoints import HEEL_EXTENSION, rest_sole
 from physedit.physics.segmentation import Limb, Segmentation
 
 #: Foot breadth as a fraction of foot length (adult feet: about 0.38-0.40).
@@ -92,10 +92,6 @@ class Foot:
         return float(sum(2 * box.half_sizes[0] for box in self.boxes))
 
 
-def _unit(vector: np.ndarray) -> np.ndarray:
-    return vector / np.linalg.norm(vector)
-
-
 def build_foot(limb: Limb, segmentation: Segmentation) -> Foot:
     """The foot at the end of a leg, from the skeleton's rest pose."""
     rest = segmentation.rest_positions
@@ -103,22 +99,10 @@ def build_foot(limb: Limb, segmentation: Segmentation) -> Foot:
     after_ankle = limb.chain[limb.chain.index(ankle) + 1 :]
     ball = after_ankle[0] if after_ankle else -1
     tip = limb.tip
-    up = _unit(rest[limb.upper] - rest[ankle])
-    if ball >= 0 and np.linalg.norm(tip - rest[ball]) > 1e-6:
-        along = _unit(tip - rest[ball])
-    else:
-        # No toe bone to lie along: the sole runs from the ankle towards the tip, level with the leg.
-        reach = tip - rest[ankle]
-        along = _unit(reach - np.dot(reach, up) * up)
-    normal = _unit(up - np.dot(up, along) * along)
+    sole = rest_sole(rest[ankle], rest[limb.upper] - rest[ankle], rest[ball] if ball >= 0 else None, tip)
+    along, normal, heel, heel_to_tip, heel_back = sole.along, sole.normal, sole.heel, sole.heel_to_tip, sole.back
     lateral = np.cross(normal, along)
-
-    def on_sole(point: np.ndarray) -> np.ndarray:
-        return point - np.dot(point - tip, normal) * normal
-
-    heel = on_sole(rest[ankle])
-    heel_to_tip = float(np.dot(tip - heel, along))
-    heel_back = heel - HEEL_EXTENSION * heel_to_tip * along
+    on_sole = sole.on_sole
     foot_length = heel_to_tip * (1 + HEEL_EXTENSION)
     half_breadth = FOOT_BREADTH_RATIO * foot_length / 2
     ankle_height = max(float(np.dot(rest[ankle] - heel, normal)), MIN_BOX_HEIGHT)
