@@ -114,6 +114,10 @@ class SplineOptions:
             raise ParameterError(
                 f"clearance_smoothing_frames must be a whole number >= 0, got {chosen.clearance_smoothing_frames}"
             )
+        if chosen.heel_back_depth_m is not None and not chosen.heel_back_depth_m >= 0:
+            raise ParameterError(
+                f"heel_back_depth_m must be a depth >= 0 in metres or null, got {chosen.heel_back_depth_m}"
+            )
         if chosen.finest_spacing_frames is not None and chosen.finest_spacing_frames < 1:
             raise ParameterError(
                 f"finest_spacing_frames must be at least 1, got {chosen.finest_spacing_frames}"
