@@ -314,14 +314,20 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         sound_at_end = _clock_kept(states[:, window_end, 0], start_time, window_end + 1, model.opt.timestep)
         sound_ahead = _clock_kept(states[:, -1, 0], start_time, count, model.opt.timestep)
         frame_rows = np.arange(1, frame1 - frame0 + 1) * steps - 1
-        at_end = np.array([evaluator.cost(s[window_end], frame1) for s in states])
+        # A diverged rollout's states are MuJoCo's reset, not the body's: it is priced, not evaluated.
+        at_end = np.array([
+            evaluator.cost(s[window_end], frame1) if sound else 2 * FALLEN for s, sound in zip(states, sound_at_end)
+        ])
         # The records are checked for falls at every frame, so the search checks the window's frames too.
         fell_within = np.array([
-            any(evaluator.fallen(s[row], frame0 + k + 1) for k, row in enumerate(frame_rows[:-1])) for s in states
-        ])
+            sound and any(evaluator.fallen(s[row], frame0 + k + 1) for k, row in enumerate(frame_rows[:-1]))
+            for s, sound in zip(states, sound_at_end)
+        ], dtype=bool)
         at_end[fell_within] += FALLEN
-        ahead = np.array([evaluator.cost(s[-1], frame2) if frame2 > frame1 else 0.0 for s in states])
-        at_end[~sound_at_end] = ahead[~sound_ahead] = 2 * FALLEN
+        ahead = np.array([
+            evaluator.cost(s[-1], frame2) if frame2 > frame1 and sound else 0.0 for s, sound in zip(states, sound_ahead)
+        ])
+        ahead[~sound_ahead] = 2 * FALLEN
         rollouts += settings.samples
         diverged += int(np.count_nonzero(~sound_ahead))
         costs = np.array([p.cost for p in parents]) + at_end + ahead
