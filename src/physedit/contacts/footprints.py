@@ -308,7 +308,12 @@ def _overshoot(heights: np.ndarray, before: float, allowed: float) -> np.ndarray
     return np.round(np.maximum(np.abs(heights - before) - allowed, 0.0) / RISE_RESOLUTION_M)
 
 
-def _first_shift(points, terrain, reach_m, rise) -> float | None:
+def _first_shift(
+    points: np.ndarray,
+    terrain: Ground,
+    reach_m: float,
+    rise: tuple[np.ndarray, float, float] | None,
+) -> float | None:
     """The smallest shift along the foot within ``reach_m`` [m] that puts the sole line over even
     ground, None when none does; with ``rise`` = (clearances, height before, allowed rise), the
     smallest of those that overshoot the allowed rise from the height before by the least (to
