@@ -295,7 +295,9 @@ def _shift(
     shift = 0.0 if shift is None else shift
     if rise is None:
         return shift, False
-    height = _height(points) + _lift(points[None], clearance, terrain)[0]
+    shifted = points.copy()
+    shifted[:, :2] += shift * _heading(points)
+    height = _height(shifted) + _lift(shifted[None], clearance, terrain)[0]
     if _overshoot(np.array([height]), *rise)[0] == 0:
         return shift, False
     restep = _first_shift(points, terrain, MAX_RESTEP_M, (clearance, *rise))
