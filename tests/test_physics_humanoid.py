@@ -17,7 +17,7 @@ from physedit.errors import ParameterError
 from physedit.motion import Skeleton
 from physedit.physics import build_humanoid, segment_masses, segment_skeleton, shared_humanoid
 from physedit.physics.anthropometry import capsule_radius, segment_table
-from physedit.physics.segmentation import rest_positions
+from physedit.motion.kinematics import rest_positions
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from physedit.errors import ParameterError
 from physedit.motion import rotations, world_poses
+from physedit.motion.kinematics import rest_positions
 from physedit.motion.motion import Motion
 from physedit.motion.skeleton import Skeleton
 
@@ -303,9 +304,7 @@ def heel_backs(skeleton: Skeleton, foot_points: FootPoints) -> tuple[FootPoint, 
     """The back of each heel (``RestSole.back``) as a point on the heel point's joint, named
     "left_heel_back": where the humanoid's heel box (``physics.feet``) has its back edge. Feet
     without a toe tip are left out; the leg's direction is the ankle's parent joint's."""
-    rest = np.zeros((skeleton.num_joints, 3))
-    for joint in range(1, skeleton.num_joints):
-        rest[joint] = rest[skeleton.parents[joint]] + skeleton.offsets[joint]
+    rest, _ = rest_positions(skeleton)
 
     def at(name: str) -> np.ndarray:
         point = foot_points[name]

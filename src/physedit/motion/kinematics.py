@@ -7,6 +7,7 @@ from typing import NamedTuple
 import numpy as np
 
 from physedit.motion.motion import Motion
+from physedit.motion.skeleton import Skeleton
 
 
 class WorldPoses(NamedTuple):
@@ -106,3 +107,13 @@ def world_poses(motion: Motion) -> WorldPoses:
 def forward_kinematics(motion: Motion) -> np.ndarray:
     """World joint positions, shape (T, J, 3) in [m], Z up, in the order of skeleton.joint_names."""
     return _frames_first(_world_planes(motion)[0])
+
+
+def rest_positions(skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray]:
+    """Joint and End Site positions of the rest pose (all rotations identity), (J, 3) and (E, 3) in [m]."""
+    positions = np.zeros((skeleton.num_joints, 3))
+    positions[0] = skeleton.offsets[0]
+    for joint in range(1, skeleton.num_joints):
+        positions[joint] = positions[skeleton.parents[joint]] + skeleton.offsets[joint]
+    sites = positions[skeleton.end_site_parents] + skeleton.end_site_offsets
+    return positions, sites

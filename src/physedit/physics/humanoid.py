@@ -22,6 +22,7 @@ import mujoco
 import numpy as np
 
 from physedit.errors import ParameterError
+from physedit.motion.kinematics import rest_positions
 from physedit.motion.skeleton import Skeleton
 from physedit.physics import joint_limits
 from physedit.physics.anthropometry import (
@@ -33,7 +34,7 @@ from physedit.physics.anthropometry import (
 )
 from physedit.physics.feet import Foot, build_foot
 from physedit.physics.mass_properties import body_inertias, piece_masses
-from physedit.physics.segmentation import Segmentation, rest_positions, segment_skeleton
+from physedit.physics.segmentation import Segmentation, segment_skeleton
 
 _SKIN = (0.85, 0.7, 0.55, 1.0)
 _SOLE = (0.3, 0.3, 0.35, 1.0)

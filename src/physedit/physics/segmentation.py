@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from physedit.errors import ParameterError
+from physedit.motion.kinematics import rest_positions
 from physedit.motion.skeleton import Skeleton
 from physedit.physics.anthropometry import TRUNK_PARTS
 
@@ -69,16 +70,6 @@ class Segmentation:
     def instance(self, joint: int) -> tuple[str, str]:
         """(segment, side) of a joint: the key of one physical segment, e.g. ("thigh", "left")."""
         return self.segments[joint], self.sides[joint]
-
-
-def rest_positions(skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray]:
-    """Joint and End Site positions of the rest pose (all rotations identity), (J, 3) and (E, 3) in [m]."""
-    positions = np.zeros((skeleton.num_joints, 3))
-    positions[0] = skeleton.offsets[0]
-    for joint in range(1, skeleton.num_joints):
-        positions[joint] = positions[skeleton.parents[joint]] + skeleton.offsets[joint]
-    sites = positions[skeleton.end_site_parents] + skeleton.end_site_offsets
-    return positions, sites
 
 
 def _path(skeleton: Skeleton, joint: int) -> list[int]:
