@@ -20,8 +20,11 @@ Edited walks: each walk (--walks) edited onto each shipped terrain with ``physed
 solver, path laid along +x), then tracked on that terrain (a plane for flat and slope, else its
 height field).
 
+--residual tracks in residual mode (sampling and servo only) and adds the help the root residual
+gave: mean and 95th percentile of its force [%BW].
+
 Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers qp servo sampling] [--max-seconds 6]
-     [--terrains] [--skip-flat] [--z0] [--walks 02_01-walk 07_01-walk 08_01-walk]
+     [--terrains] [--skip-flat] [--z0] [--residual] [--walks 02_01-walk 07_01-walk 08_01-walk]
      [--terrain-names NAME ...] [--clips NAME ...] [--samples N] [--restarts N] [--seeds N]
 """
 
@@ -46,19 +49,21 @@ TERRAINS = ("flat", "bumps", "rough_bumps", "slope", "stairs_up", "stairs_down",
 WALKS = ("02_01-walk", "07_01-walk", "08_01-walk")
 
 
-def _rows(label: str, controller: str, motion, terrain, sampler: SamplerSettings, seeds: int) -> list[dict]:  # noqa: ANN001
+def _rows(label: str, controller: str, motion, terrain, sampler: SamplerSettings, seeds: int, residual: bool) -> list[dict]:  # noqa: ANN001
     """One row per seed for the sampler (its outcome is chaotic in the seed), one for the deterministic controllers."""
     if controller != "sampling" or seeds == 1:
-        return [_row(label, controller, motion, terrain, sampler)]
-    return [_row(f"{label} seed {seed}", controller, motion, terrain, sampler, seed) for seed in range(seeds)]
+        return [_row(label, controller, motion, terrain, sampler, residual=residual)]
+    return [_row(f"{label} seed {seed}", controller, motion, terrain, sampler, seed, residual) for seed in range(seeds)]
 
 
-def _row(label: str, controller: str, motion, terrain=None, sampler: SamplerSettings | None = None, seed: int = 0) -> dict:  # noqa: ANN001
+def _row(label: str, controller: str, motion, terrain=None, sampler: SamplerSettings | None = None, seed: int = 0,  # noqa: ANN001
+         residual: bool = False) -> dict:
     started = time.perf_counter()
-    result = track(motion, terrain, controller, seed=seed, sampler=sampler)
+    result = track(motion, terrain, controller, residual, seed=seed, sampler=sampler)
     wall = time.perf_counter() - started
     fall = result.fall
-    return {
+    help_ = {"help_pct": result["residual_force_mean"], "help_p95": result["residual_force_p95"]} if residual else {}
+    return {**help_,
         "clip": label, "controller": controller, "success": fall is None, "tracked_s": result["time_tracked"],
         "duration_s": motion.duration, "mpjpe_mm": result["mpjpe_global"],
         "relative_mm": result["mpjpe_root_relative"], "rt": result.meta["real_time_factor"],
@@ -78,18 +83,22 @@ def _restart_note(result) -> str:  # noqa: ANN001
 
 def _print(rows: list[dict], title: str) -> None:
     print(f"\n{title}")
-    print(f"{'clip':44s} {'ctrl':8s} {'ok':3s} {'tracked':>15s} {'MPJPE mm':>9s} {'rel. mm':>9s} {'x real time':>11s}  why")
+    helped = "help_pct" in rows[0]
+    print(f"{'clip':44s} {'ctrl':8s} {'ok':3s} {'tracked':>15s} {'MPJPE mm':>9s} {'rel. mm':>9s} {'x real time':>11s}"
+          + (f" {'help %BW':>9s} {'p95 %BW':>8s}" if helped else "") + "  why")
     for row in rows:
         tracked = f"{row['tracked_s']:.2f}/{row['duration_s']:.2f} s"
         print(f"{row['clip']:44s} {row['controller']:8s} {'yes' if row['success'] else 'no':3s} {tracked:>15s} "
-              f"{row['mpjpe_mm']:9.1f} {row['relative_mm']:9.1f} {row['rt']:11.2f}  {row['why']}")
+              f"{row['mpjpe_mm']:9.1f} {row['relative_mm']:9.1f} {row['rt']:11.2f}"
+              + (f" {row['help_pct']:9.1f} {row['help_p95']:8.1f}" if helped else "") + f"  {row['why']}")
     for controller in sorted({row["controller"] for row in rows}):
         mine = [row for row in rows if row["controller"] == controller]
         share = np.mean([row["tracked_s"] / row["duration_s"] for row in mine])
         print(f"  {controller}: {sum(r['success'] for r in mine)}/{len(mine)} runs tracked to the end, "
               f"mean tracked share {share:.2f}, median MPJPE {np.median([r['mpjpe_mm'] for r in mine]):.1f} mm "
               f"(root-relative {np.median([r['relative_mm'] for r in mine]):.1f} mm), "
-              f"median speed {np.median([r['rt'] for r in mine]):.2f}x real time")
+              f"median speed {np.median([r['rt'] for r in mine]):.2f}x real time"
+              + (f", median help {np.median([r['help_pct'] for r in mine]):.1f} %BW" if helped else ""))
 
 
 def _cut(motion, max_seconds: float):  # noqa: ANN001, ANN202
@@ -113,6 +122,7 @@ def main() -> None:
         "--z0", action="store_true",
         help="track the shared clips on the plane z = 0 instead of the ground each was captured on",
     )
+    parser.add_argument("--residual", action="store_true", help="track in residual mode and report the help (sampling, servo)")
     parser.add_argument("--walks", nargs="+", default=list(WALKS), help="walks to edit onto the terrains")
     parser.add_argument("--terrain-names", nargs="+", default=list(TERRAINS), choices=TERRAINS, help="shipped terrains to edit onto (default all)")
     parser.add_argument("--samples", type=int, help="the sampler's rollouts per window (default: SamplerSettings')")
@@ -121,6 +131,8 @@ def main() -> None:
     args = parser.parse_args()
     if args.seeds < 1:
         parser.error("--seeds must be at least 1")
+    if args.residual and "qp" in args.controllers:
+        parser.error("--residual tracks with sampling or servo, not qp")
     chosen = {"samples": args.samples, "restarts": args.restarts}
     sampler = SamplerSettings(**{name: value for name, value in chosen.items() if value is not None})
     warnings.simplefilter("ignore", PhyseditWarning)
@@ -135,7 +147,7 @@ def main() -> None:
         ground = None if args.z0 else captured_terrain(whole)
         motion = _cut(whole, args.max_seconds)
         for controller in args.controllers:
-            for row in _rows(path.stem, controller, motion, ground, sampler, args.seeds):
+            for row in _rows(path.stem, controller, motion, ground, sampler, args.seeds, args.residual):
                 rows.append(row)
                 print(f"  done {row['clip']} {controller}: {_outcome(row)} ({row['wall_s']:.1f} s)", flush=True)
     if rows:
@@ -151,7 +163,7 @@ def main() -> None:
             for walk in args.walks:
                 edited = edit(_clip(args.mocap / f"{walk}.bvh", args.max_seconds), terrain).motion
                 for controller in args.controllers:
-                    for row in _rows(f"{walk} on {name}", controller, edited, terrain, sampler, args.seeds):
+                    for row in _rows(f"{walk} on {name}", controller, edited, terrain, sampler, args.seeds, args.residual):
                         rows.append(row)
                         print(f"  done {row['clip']} {controller}: {_outcome(row)}", flush=True)
         _print(rows, "Edited walks on the shipped terrains")

@@ -13,6 +13,7 @@ from physedit.physics.dynamics import (
     _contact_generalised_forces,
     centre_of_mass,
     generalised_forces,
+    root_residual,
 )
 from physedit.physics.probes import body_points
 
@@ -59,6 +60,19 @@ def test_hovering_still_needs_the_body_weight():
     assert force == pytest.approx(np.ones(hovering.num_frames), abs=1e-9)
     assert np.all(dynamics.residual_force[:, 2] > 0)  # upwards
     assert np.abs(dynamics.residual_moment).max() < 1e-6  # gravity acts at the centre of mass
+
+
+def test_root_residual_without_support_is_the_free_joints_generalised_force():
+    # With no sole pushing, all the needed wrench is residual; as the free joint's generalised
+    # force (what motors on it apply) it is MuJoCo's inverse dynamics' root rows, turning root and all.
+    motion = walk()[:30]
+    humanoid = walk_humanoid()
+    poses = world_poses(motion)
+    replayed = replay(motion, humanoid)
+    dynamics = inverse_dynamics(replayed, poses, *_support(humanoid, poses, active=False))
+    expected = generalised_forces(replayed)[:, :6]
+    assert np.abs(expected[:, 3:]).max() > 1.0  # N m: the walk's root moment is not trivially zero
+    np.testing.assert_allclose(root_residual(dynamics, replayed.qpos[:, :7]), expected, atol=1e-6 * _weight(humanoid))
 
 
 def test_standing_is_carried_by_the_soles():

@@ -20,7 +20,7 @@ from mujoco import rollout
 from contacts_samples import bundled
 from physics_samples import GRAVITY, rest_pose, shifted, standing, walk
 
-from physedit import forward_kinematics
+from physedit import check, forward_kinematics
 from physedit.motion import rotations
 from physedit.errors import ParameterError
 from physedit.physics.tracking import SamplerSettings, sampling, track
@@ -104,14 +104,39 @@ def test_reference_walking_into_the_ground_fails_at_half_a_metre(controller):
         assert result.meta["sampler"]["rollouts"] <= QUICK.samples * windows * (QUICK.restarts + 1)
 
 
-def test_residual_mode_holds_a_hovering_body_with_its_weight():
+@pytest.mark.parametrize("controller", ["servo", "sampling"])
+def test_residual_mode_holds_a_hovering_body_with_its_weight(controller):
     motion = shifted(standing()[:120], [0.0, 0.0, 1.0])
-    result = track(motion, residual=True)
+    # The sampler needs its look-ahead to see that a window without help ends in a fall.
+    result = track(motion, controller=controller, residual=True, sampler=SamplerSettings(samples=16, beam=2))
     assert result.fall is None
-    assert result["residual_force_mean"] == pytest.approx(100.0, abs=5.0)  # %BW
+    help_ = result.series["residual_force_pct_bw"]
+    if controller == "servo":
+        assert result["residual_force_mean"] == pytest.approx(100.0, abs=5.0)  # %BW
+    else:
+        # Frame 0 records no control, and the last window (frames 108-119 of windows of 12), with no
+        # look-ahead left, has no fall to stave off: it takes no help.
+        assert help_[1:109].mean() == pytest.approx(100.0, abs=5.0)  # %BW
+        assert help_[109:].max() < 5.0
     assert "residual_force_pct_bw" in result.series
     unaided = [metric.name for metric in standing_result().metrics]
     assert "residual_force_mean" not in unaided
+
+
+def test_residual_help_of_a_captured_walk_is_the_least_the_check_finds_plus_the_searchs():
+    whole = bundled("02_01-walk.bvh")
+    floor, motion = captured_terrain(whole), whole[:120]
+    # Without sampled offsets the residual motors apply the inverse dynamics' residual: the check's.
+    plain = track(motion, floor, residual=True, sampler=replace(QUICK, residual_sigma=0.0))
+    checked = check(motion, floor)
+    assert plain.fall is None
+    inner = slice(6, -6)  # the check's own mean leaves out the low-pass's edges
+    difference = plain.series["residual_force_pct_bw"] - checked.series["residual_force_pct_bw"]
+    assert np.abs(difference[inner]).max() < 1.0  # %BW; the motors' value is interpolated within a frame
+    assert checked["residual_force_mean"] < 1.0  # a captured walk needs next to no help
+    searched = track(motion, floor, residual=True, sampler=QUICK)
+    assert searched.fall is None
+    assert searched["residual_force_mean"] < 5.0  # %BW: the search's offsets are priced
 
 
 def test_same_seed_same_result_and_another_seed_differs():
@@ -216,8 +241,8 @@ def test_a_body_lying_face_down_fails_by_touching_the_ground():
 def test_bad_parameters_are_refused():
     with pytest.raises(ParameterError, match="controller"):
         track(standing(), controller="rl")
-    with pytest.raises(ParameterError, match="residual"):
-        track(standing(), controller="sampling", residual=True)
+    with pytest.raises(ParameterError, match="residual_sigma"):
+        SamplerSettings(residual_sigma=-0.01)
     with pytest.raises(ParameterError, match="samples"):
         SamplerSettings(samples=2, beam=4)
     with pytest.raises(ParameterError, match="sigma"):

@@ -49,10 +49,17 @@ def test_hovering_clip_fails_with_exit_one(tmp_path, capsys):
     write_bvh(shifted(walk()[:60], [0.0, 0.0, 1.0]), path)
     assert main(["track", str(path), "--quiet"]) == 1
     assert "tracked_share" in capsys.readouterr().out
+    # With help it is tracked, but the help it needs (its weight) fails the residual gate.
+    report = tmp_path / "helped.json"
+    assert main(["track", str(path), "--quiet", "--residual", "--json", str(report)]) == 1
+    metrics = json.loads(report.read_text())["metrics"]
+    assert metrics["tracked_share"]["value"] == 1.0 and metrics["tracked_share"]["passed"]
+    assert metrics["residual_force_mean"]["value"] > 50.0 and not metrics["residual_force_mean"]["passed"]  # %BW
 
 
 def test_bad_input_exits_two(tmp_path, standing_clip, capsys):
     assert main(["track", str(tmp_path / "missing.bvh")]) == 2
     assert main(["track", str(standing_clip), "--threshold", "nonsense=1"]) == 2
     assert main(["track", str(standing_clip), "-o", str(standing_clip)]) == 2
+    assert main(["track", str(standing_clip), "--controller", "qp", "--residual"]) == 2
     assert "physedit: error:" in capsys.readouterr().err

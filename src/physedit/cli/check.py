@@ -60,7 +60,7 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
         "report as track_*, and a fall fails the check",
     )
     parser.add_argument(
-        "--controller", choices=CONTROLLERS, help="tracking controller with --track (default: track's)"
+        "--controller", choices=CONTROLLERS, default="sampling", help="tracking controller with --track (default: sampling)"
     )
     parser.add_argument("--quiet", action="store_true", help="print only the verdict line")
     parser.set_defaults(handler=run)

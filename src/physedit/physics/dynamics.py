@@ -71,6 +71,18 @@ class Dynamics:
         return self.needed_moment - self.contact_moment
 
 
+def root_residual(dynamics: Dynamics, root_qpos: np.ndarray) -> np.ndarray:
+    """Shape (T, 6): the residual wrench as a generalised force on the free joint of roots ``root_qpos`` (T, 7).
+
+    Force in world axes [N], then the moment about the root's origin in the root's frame [N m]:
+    what six motors on the free joint apply.
+    """
+    lever = dynamics.com - root_qpos[:, 0:3]
+    moment = dynamics.residual_moment + np.cross(lever, dynamics.residual_force)
+    local = rotations.rotate(rotations.conjugate(root_qpos[:, 3:7]), moment)
+    return np.concatenate([dynamics.residual_force, local], axis=1)
+
+
 def centre_of_mass(humanoid: Humanoid, poses: WorldPoses) -> np.ndarray:
     """Shape (T, 3): whole-body centre of mass [m] from the bodies' masses and centres."""
     model = humanoid.model

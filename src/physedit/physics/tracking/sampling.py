@@ -21,6 +21,12 @@ contact-rich motion control"):
 - a search that falls starts again from the first frame with the next seed, ``restarts`` times at
   most; the first search that tracks the clip to its end, else the longest, is the result.
 
+With the root residual motors (residual mode) the help is searched too: in each window half the
+rollouts apply the reference's least help (the root residual of its inverse dynamics, through the
+look-ahead too) plus Gaussian offsets (``residual_sigma``), the others none, and the cost adds
+``residual_price`` times the window's mean help, so the search takes help where the paths without
+it fall or stray.
+
 Rollouts run in ``threads`` threads (``mujoco.rollout``); offsets come from ``numpy.random`` with
 the run's seed, and every rollout starts from a zero warm start, so a seed gives one result.
 
@@ -46,7 +52,7 @@ from scipy.ndimage import maximum_filter1d
 from physedit.contacts import detect_contacts
 from physedit.errors import ParameterError, PhyseditWarning
 from physedit.motion import rotations
-from physedit.physics.dynamics import inverse_dynamics
+from physedit.physics.dynamics import Dynamics, inverse_dynamics, root_residual
 from physedit.physics.ground import resolve_ground, surface_query
 from physedit.physics.probes import body_points
 from physedit.physics.tracking.failure import Fall, FallDetector
@@ -88,6 +94,10 @@ class SamplerSettings:
         com_weight: Weight of the centre of mass distance in the cost (per metre, like the joints').
         rotation_weight: Weight of the root orientation angle [1/rad, in metres of joint distance].
         restarts: Searches started again from the first frame with the next seed when one falls.
+        residual_sigma: With the root residual motors (residual mode): standard deviation of their
+            offsets, as a share of body weight for the forces (of body weight x height for the moments).
+        residual_price: Cost of the help a window applies (its mean force in body weights plus its
+            mean moment in body weights x height), in the cost's metres of joint distance.
     """
 
     samples: int = 128
@@ -100,14 +110,19 @@ class SamplerSettings:
     com_weight: float = 3.0
     rotation_weight: float = 0.3
     restarts: int = 2
+    residual_sigma: float = 0.02
+    residual_price: float = 0.3
 
     def __post_init__(self) -> None:
         if self.samples < 1 or self.beam < 1 or self.samples < self.beam or self.threads < 1:
             raise ParameterError(
                 f"sampler needs samples >= beam >= 1 and threads >= 1, got {self.samples}, {self.beam}, {self.threads}"
             )
-        if not self.window > 0 or self.lookahead < 0 or self.sigma < 0 or self.trunk_sigma < 0 or self.restarts < 0:
-            raise ParameterError(f"sampler window must be > 0 s, lookahead, sigma, trunk_sigma and restarts >= 0, got {self}")
+        nonnegative = (self.lookahead, self.sigma, self.trunk_sigma, self.restarts, self.residual_sigma, self.residual_price)
+        if not self.window > 0 or min(nonnegative) < 0:
+            raise ParameterError(
+                f"sampler window must be > 0 s, lookahead, sigma, trunk_sigma, restarts, residual_sigma and residual_price >= 0, got {self}"
+            )
 
 
 @dataclass(frozen=True)
@@ -156,8 +171,8 @@ class _Node:
     frame_controls: np.ndarray  # (W, nu) control of the step ending at each frame
 
 
-def feedforward_torques(tracking: TrackingModel, reference: Reference, terrain: object | None = None) -> np.ndarray:
-    """Shape (T, nv humanoid): joint torques of the reference with the best contact forces, per frame.
+def reference_dynamics(tracking: TrackingModel, reference: Reference, terrain: object | None = None) -> Dynamics:
+    """The reference's joint torques and root residual with the best contact forces, per frame.
 
     The check's inverse dynamics (``physics.dynamics``), with the soles' outline points pushing
     while their foot is in a detected step (widened by the low-pass's reach) and within
@@ -178,22 +193,26 @@ def feedforward_torques(tracking: TrackingModel, reference: Reference, terrain: 
     in_step = np.stack([contacts.foot_down(side) for side in sides], axis=1)
     in_step = maximum_filter1d(in_step, 2 * SUPPORT_SPREAD_FRAMES + 1, axis=0)
     active = in_step & (heights <= SUPPORT_DISTANCE)
-    return inverse_dynamics(reference.frame_replay, reference.poses, points, joints, active, normals).joint_torques
+    return inverse_dynamics(reference.frame_replay, reference.poses, points, joints, active, normals)
 
 
-def nominal_controls(tracking: TrackingModel, reference: Reference, terrain: object | None = None) -> np.ndarray:
-    """Shape (S, nu): the position servos' open-loop control that follows the reference with feedforward."""
-    feedforward = reference.frame_values(feedforward_torques(tracking, reference, terrain)[:, tracking.dof_from_humanoid])
+def nominal_controls(tracking: TrackingModel, reference: Reference, dynamics: Dynamics) -> np.ndarray:
+    """Shape (S, nu): the position servos' open-loop control that follows the reference with the
+    feedforward of its ``dynamics`` (``reference_dynamics``); the root residual motors, if any, at 0."""
+    feedforward = reference.frame_values(dynamics.joint_torques[:, tracking.dof_from_humanoid])
     model = tracking.model
-    dofs = tracking.actuator_dofs
+    joints = tracking.joint_actuators
+    dofs = tracking.actuator_dofs[joints]
     targets = np.zeros((reference.num_steps, model.nv))
     for joint in range(model.njnt):
         if model.jnt_type[joint] == mujoco.mjtJoint.mjJNT_BALL:
             q, v = model.jnt_qposadr[joint], model.jnt_dofadr[joint]
             targets[:, v : v + 3] = rotations.log(reference.qpos[:, q : q + 4])
-    stiffness = model.actuator_gainprm[:, 0]
-    damping = -model.actuator_biasprm[:, 2]
-    return targets[:, dofs] + (feedforward[:, dofs] + damping * reference.qvel[:, dofs]) / stiffness
+    stiffness = model.actuator_gainprm[joints, 0]
+    damping = -model.actuator_biasprm[joints, 2]
+    controls = np.zeros((reference.num_steps, model.nu))
+    controls[:, joints] = targets[:, dofs] + (feedforward[:, dofs] + damping * reference.qvel[:, dofs]) / stiffness
+    return controls
 
 
 class _Evaluator:
@@ -246,10 +265,17 @@ def run_sampler(
     model = tracking.model
     segments = [tracking.humanoid.segmentation.segments[_joint_of(model, tracking, a)] for a in range(model.nu)]
     fps = reference.motion.fps
+    dynamics = reference_dynamics(tracking, reference, terrain)
+    spread = settings.sigma * np.isin(segments, LEG_SEGMENTS) + settings.trunk_sigma * np.isin(segments, TRUNK_SEGMENTS)
+    residual = tracking.residual_actuators
+    weight = tracking.humanoid.body_mass * float(np.linalg.norm(model.opt.gravity))
+    help_scale = 1.0 / (weight * np.array([1.0, 1.0, 1.0] + [tracking.humanoid.height] * 3))
+    if residual.size:
+        spread[residual] = settings.residual_sigma / help_scale
+    least_help = reference.frame_values(root_residual(dynamics, reference.frame_replay.qpos[:, :7]))
     plan = _Plan(
         tracking, reference, settings, _Evaluator(tracking, reference, settings, detector),
-        nominal_controls(tracking, reference, terrain),
-        settings.sigma * np.isin(segments, LEG_SEGMENTS) + settings.trunk_sigma * np.isin(segments, TRUNK_SEGMENTS),
+        nominal_controls(tracking, reference, dynamics), spread, help_scale, least_help,
         max(1, round(settings.window * fps)), max(0, round(settings.lookahead * fps)),
     )
     start = mujoco.MjData(model)
@@ -283,7 +309,9 @@ class _Plan:
     settings: SamplerSettings
     evaluator: _Evaluator
     nominal: np.ndarray  # (S, nu)
-    spread: np.ndarray  # (nu,) standard deviation of each actuator's offsets [rad]
+    spread: np.ndarray  # (nu,) standard deviation of each actuator's offsets [rad; N, N m for the residual motors]
+    help_scale: np.ndarray  # (6,) 1 / body weight for the residual's forces, 1 / (weight x height) for its moments
+    least_help: np.ndarray  # (S, 6) the reference's root residual (inverse dynamics), as the residual motors apply it
     window: int  # frames
     lookahead: int  # frames
 
@@ -304,6 +332,15 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         offsets = rng.normal(0.0, 1.0, (settings.samples, model.nu)) * plan.spread
         offsets[: len(beam)] = 0.0  # each survivor also tries the plain nominal
         controls = np.repeat(nominal[frame0 * steps : frame0 * steps + count][None], settings.samples, axis=0)
+        residual = plan.tracking.residual_actuators
+        if residual.size:
+            # Half the rollouts get help: the least help, through their look-ahead too, with offsets
+            # on it in the window. The others get none, so a motion the body can do unaided costs none.
+            helped = rng.integers(0, 2, settings.samples).astype(bool)
+            helped[: len(beam)] = False
+            offsets[np.ix_(~helped, residual)] = 0.0
+            for sample in np.flatnonzero(helped):
+                controls[sample, :, residual] += plan.least_help[frame0 * steps : frame0 * steps + count].T
         controls[:, : (frame1 - frame0) * steps] += offsets[:, None, :]
         states, _ = pool.rollout(
             model, datas, np.array([p.state for p in parents]), controls,
@@ -331,6 +368,8 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         rollouts += settings.samples
         diverged += int(np.count_nonzero(~sound_ahead))
         costs = np.array([p.cost for p in parents]) + at_end + ahead
+        if residual.size:
+            costs += settings.residual_price * _help(controls[:, : window_end + 1, residual], plan.help_scale)
         path_fell = np.array([p.fell for p in parents]) | (at_end >= FALLEN)
         # Paths that have not fallen first: a look-ahead's fall costs FALLEN too, and it is inherited.
         order = np.lexsort((costs, path_fell))[: settings.beam]
@@ -344,6 +383,12 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         if stop_at_fall and all(node.fell for node in beam):
             break  # every surviving path has fallen, in this window or before
     return beam[0], rollouts, diverged
+
+
+def _help(wrenches: np.ndarray, help_scale: np.ndarray) -> np.ndarray:
+    """Shape (N,): the mean size of each rollout's residual wrenches (N, steps, 6): force in body weights plus moment in body weights x height."""
+    scaled = wrenches * help_scale
+    return np.linalg.norm(scaled[..., :3], axis=-1).mean(axis=1) + np.linalg.norm(scaled[..., 3:], axis=-1).mean(axis=1)
 
 
 def _clock_kept(times: np.ndarray, start: np.ndarray, steps: int, timestep: float) -> np.ndarray:
@@ -370,8 +415,9 @@ def _record(tracking: TrackingModel, reference: Reference, detector: FallDetecto
     nq, nv = model.nq, model.nv
     recorder = Recorder(tracking, reference.motion.fps)
     fall = None
+    residual = tracking.residual_actuators
     for frame, (state, control) in enumerate(zip(states, controls)):
-        positions = recorder.add(state[1 : 1 + nq], state[1 + nq : 1 + nq + nv], control)
+        positions = recorder.add(state[1 : 1 + nq], state[1 + nq : 1 + nq + nv], control, control[residual] if residual.size else None)
         if frame and fall is None:
             fall = detector.check_frame(recorder.data, positions, reference, frame)
             if fall is not None and stop_at_fall:

@@ -5,9 +5,10 @@ and is driven by its own actuators only (human-scale limits), under gravity and 
 default, ``sampling``, searches PD-target offsets window by window in batched rollouts
 (``sampling``, about 0.1x real time): the only controller that keeps walks up, so the only one
 whose verdict on a walk means something. The fast ones, the ``qp`` (task-space QP with contact
-forces, ``qp``) and the ``servo`` (inverse dynamics through the soft contacts, ``servo``, the
-residual mode's), run faster than real time but fall on most walks (docs/tracking.md).
-``residual=True`` lets a root wrench help and reports how much help the motion needed.
+forces, ``qp``) and the ``servo`` (inverse dynamics through the soft contacts, ``servo``), run
+faster than real time but fall on most walks (docs/tracking.md). ``residual=True`` lets a root
+wrench help and reports how much help the motion needed: with the sampler, the help its search
+chose to take (it prices help); with the servo, what its inverse dynamics left over.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ CONTROLLERS = ("sampling", "qp", "servo")
 def track(
     motion: Motion,
     terrain: object | None = None,
-    controller: str | None = None,
+    controller: str = "sampling",
     residual: bool = False,
     seed: int = 0,
     *,
@@ -58,8 +59,8 @@ def track(
     Args:
         motion: The reference (at least 3 frames).
         terrain: A ``physedit.terrain.Terrain``, or None for the plane z = 0.
-        controller: "sampling" (the default), "qp", or "servo" (the default in residual mode).
-        residual: Allow a root residual wrench (servo only) and report it as help needed.
+        controller: "sampling" (the default), "qp", or "servo".
+        residual: Allow a root residual wrench (sampling or servo) and report it as help needed.
         seed: Seed of the sampler's random offsets (the servo is deterministic).
         body_mass: Humanoid mass [kg] when ``humanoid`` is not given.
         humanoid: A humanoid built for the motion's skeleton.
@@ -75,12 +76,10 @@ def track(
     Returns:
         The simulated motion, the fall (if any) and the metrics.
     """
-    if controller is None:
-        controller = "servo" if residual else "sampling"
     if controller not in CONTROLLERS:
         raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
-    if residual and controller != "servo":
-        raise ParameterError("the residual mode runs with the servo controller")
+    if residual and controller == "qp":
+        raise ParameterError("the residual mode runs with the sampling or servo controller, not qp")
     started = time.perf_counter()
     humanoid = humanoid or build_humanoid(motion.skeleton, body_mass)
     actuators = "position" if controller == "sampling" else "motor"
