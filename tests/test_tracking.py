@@ -27,6 +27,7 @@ from physedit.physics.tracking import SamplerSettings, sampling, track
 from physedit.physics.tracking.failure import DEFAULT_MAX_ROOT_DROP
 from physedit.physics.humanoid import build_humanoid
 from physedit.physics.tracking.model import build_tracking_model
+from physedit.physics.tracking.recording import Recorder
 from physedit.physics.tracking.reference import build_reference
 from physedit.terrain import captured_terrain
 
@@ -137,6 +138,27 @@ def test_residual_help_of_a_captured_walk_is_the_least_the_check_finds_plus_the_
     searched = track(motion, floor, residual=True, sampler=QUICK)
     assert searched.fall is None
     assert searched["residual_force_mean"] < 5.0  # %BW: the search's offsets are priced
+
+
+def test_recorded_residual_is_the_wrench_about_the_centre_of_mass():
+    # A force through the centre of mass, applied by the free joint's motors as a force and its
+    # moment about the root (in the root's frame), is recorded as that force and no moment.
+    motion = standing()[:3]
+    tracking = build_tracking_model(build_humanoid(motion.skeleton), motion, residual=True)
+    qpos = build_reference(motion, tracking).qpos[0]
+    data = mujoco.MjData(tracking.model)
+    data.qpos[:] = qpos
+    mujoco.mj_forward(tracking.model, data)
+    root = tracking.body_ids[0]
+    force = np.array([30.0, -20.0, 700.0])  # N
+    lever = data.subtree_com[root] - data.xpos[root]
+    assert np.linalg.norm(lever[:2]) > 0.005  # m: the centre of mass is off the root's vertical
+    applied = np.concatenate([force, rotations.rotate(rotations.conjugate(data.xquat[root]), np.cross(lever, force))])
+    recorder = Recorder(tracking, motion.fps)
+    recorder.add(qpos, np.zeros(tracking.model.nv), np.zeros(tracking.model.nu), applied)
+    recorded = recorder.finish().residual[0]
+    np.testing.assert_allclose(recorded[:3], force)
+    assert np.abs(recorded[3:]).max() < 1e-9  # N m
 
 
 def test_same_seed_same_result_and_another_seed_differs():

@@ -44,7 +44,7 @@ TRACK_CATALOGUE = (
     _spec("residual_force_mean", "%BW", "residual", 15.0, "mean root residual force applied (residual mode)"),
     _spec("residual_force_p95", "%BW", "residual", None, "95th percentile of the root residual force (residual mode)"),
     _spec("residual_force_peak", "%BW", "residual", None, "largest root residual force (residual mode)"),
-    _spec("residual_moment_mean", "%BW*h", "residual", None, "mean root residual moment (residual mode)"),
+    _spec("residual_moment_mean", "%BW*h", "residual", None, "mean root residual moment about the centre of mass (residual mode)"),
 )
 TRACK_SPECS = {spec.name: spec for spec in TRACK_CATALOGUE}
 _RESIDUAL_METRICS = tuple(name for name in TRACK_SPECS if name.startswith("residual_"))

@@ -38,8 +38,9 @@ class Recording:
             NaN when no foot touches in both frames.
         cop_margin: Shape (F,), signed distance of the centre of pressure to the support polygon of
             the feet in contact [m] (positive inside), NaN without foot contact.
-        residual: Shape (F, 6), root residual wrench applied in the frame's last step (zeros
-            without residual mode).
+        residual: Shape (F, 6), root residual wrench applied in the frame's last step, as the
+            check reports it: force [N] and moment about the centre of mass [N m], world axes
+            (zeros without residual mode).
     """
 
     qpos: np.ndarray
@@ -100,12 +101,19 @@ class Recorder:
         rows["positions"].append(positions)
         rows["orientations_wxyz"].append(data.xquat[ids].copy())
         rows["effort"].append(data.actuator_force[self._joint_actuators] * self._force_per_limit)
-        rows["residual"].append(np.zeros(6) if residual is None else np.array(residual, dtype=float))
+        rows["residual"].append(np.zeros(6) if residual is None else self._about_com(np.asarray(residual, dtype=float)))
         force, slip, margin = self._feet(positions, data.xquat[ids])
         rows["foot_force"].append(force)
         rows["slip_speed"].append(slip)
         rows["cop_margin"].append(margin)
         return positions
+
+    def _about_com(self, residual: np.ndarray) -> np.ndarray:
+        """The free joint's generalised force (6,) (moment about the root in its frame) as force and moment about the centre of mass, world axes."""
+        data = self._data
+        root = self.tracking.body_ids[0]
+        moment = rotations.rotate(data.xquat[root], residual[3:]) - np.cross(data.subtree_com[root] - data.xpos[root], residual[:3])
+        return np.concatenate([residual[:3], moment])
 
     def _feet(self, positions: np.ndarray, orientations: np.ndarray) -> tuple[float, float, float]:
         """Normal force, slip speed and CoP margin of the feet's ground contacts."""
