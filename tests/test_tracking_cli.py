@@ -57,9 +57,17 @@ def test_hovering_clip_fails_with_exit_one(tmp_path, capsys):
     assert metrics["residual_force_mean"]["value"] > 50.0 and not metrics["residual_force_mean"]["passed"]  # %BW
 
 
+def test_samples_sets_the_samplers_rollouts_per_window(standing_clip, tmp_path):
+    report = tmp_path / "m.json"
+    assert main(["track", str(standing_clip), "--samples", "8", "--quiet", "--json", str(report)]) == 0
+    search = json.loads(report.read_text())["meta"]["sampler"]
+    assert search["rollouts"] == 8 * 10 and search["restart"] == 0  # 120 frames: 10 windows of 12 frames, once
+
+
 def test_bad_input_exits_two(tmp_path, standing_clip, capsys):
     assert main(["track", str(tmp_path / "missing.bvh")]) == 2
     assert main(["track", str(standing_clip), "--threshold", "nonsense=1"]) == 2
     assert main(["track", str(standing_clip), "-o", str(standing_clip)]) == 2
     assert main(["track", str(standing_clip), "--controller", "qp", "--residual"]) == 2
+    assert main(["track", str(standing_clip), "--samples", "2"]) == 2  # fewer than the beam of 4
     assert "physedit: error:" in capsys.readouterr().err

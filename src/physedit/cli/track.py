@@ -11,7 +11,7 @@ from physedit.cli.check import SHORTCUTS, thresholds_from
 from physedit.cli.common import TERRAIN_HELP, load_terrain_argument
 from physedit.errors import ParameterError
 from physedit.motion import read_bvh, write_bvh
-from physedit.physics.tracking import CONTROLLERS, track
+from physedit.physics.tracking import CONTROLLERS, SamplerSettings, track
 from physedit.physics.tracking.metrics import resolve_track_thresholds
 from physedit.reports import format_table, write_json, write_junit
 
@@ -31,6 +31,11 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
     parser.add_argument("--controller", choices=CONTROLLERS, default="sampling", help="sampling (window search, about 0.1x real time: the one that keeps walks up; the default), qp (task-space QP with contact forces) or servo (joint-space inverse dynamics): both faster than real time, but they fall on most walks")
     parser.add_argument("--residual", action="store_true", help="allow a root residual wrench (sampling or servo) and report the help needed")
     parser.add_argument("--seed", type=int, default=0, help="seed of the sampler's random offsets (default 0)")
+    parser.add_argument(
+        "--samples", type=int, default=SamplerSettings.samples,
+        help=f"the sampler's rollouts per window (default {SamplerSettings.samples}); fewer run faster and keep fewer "
+        "walks up (32: about 0.5x real time, 5 of 9 walks; docs/tracking.md)",
+    )
     parser.add_argument("-o", "--output", metavar="SIM.bvh", help="write the simulated motion (same skeleton) as BVH")
     parser.add_argument("--json", metavar="M.json", help="write the metrics as JSON")
     parser.add_argument("--junit", metavar="J.xml", help="write JUnit XML, one test case per metric")
@@ -74,13 +79,14 @@ def run(args: argparse.Namespace) -> int:
     if args.output and os.path.exists(args.output) and os.path.samefile(args.output, args.clip):
         raise ParameterError(f"-o {args.output} is the input clip; write the simulated motion elsewhere")
     resolve_track_thresholds(thresholds)  # a misspelt metric fails before the clip is read
+    sampler = SamplerSettings(samples=args.samples)  # and so do bad sampler settings
     motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis)
     terrain = load_terrain_argument(args.terrain, motion) if args.terrain else None
     bar = None if args.quiet else ProgressBar(f"tracking ({args.controller})")
     try:
         result = track(
             motion, terrain, args.controller, args.residual, args.seed,
-            body_mass=args.body_mass, thresholds=thresholds, progress=bar,
+            body_mass=args.body_mass, sampler=sampler, thresholds=thresholds, progress=bar,
         )
     finally:
         if bar is not None:
