@@ -25,7 +25,7 @@ gave: mean and 95th percentile of its force [%BW].
 
 Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers qp servo sampling] [--max-seconds 6]
      [--terrains] [--skip-flat] [--z0] [--residual] [--walks 02_01-walk 07_01-walk 08_01-walk]
-     [--terrain-names NAME ...] [--clips NAME ...] [--samples N] [--restarts N] [--seeds N]
+     [--terrain-names NAME ...] [--clips NAME ...] [--samples N] [--beam N] [--restarts N] [--seeds N]
 """
 
 from __future__ import annotations
@@ -126,6 +126,7 @@ def main() -> None:
     parser.add_argument("--walks", nargs="+", default=list(WALKS), help="walks to edit onto the terrains")
     parser.add_argument("--terrain-names", nargs="+", default=list(TERRAINS), choices=TERRAINS, help="shipped terrains to edit onto (default all)")
     parser.add_argument("--samples", type=int, help="the sampler's rollouts per window (default: SamplerSettings')")
+    parser.add_argument("--beam", type=int, help="the sampler's states kept per window (default: SamplerSettings')")
     parser.add_argument("--restarts", type=int, help="the sampler's restarts after a fall (default: SamplerSettings')")
     parser.add_argument("--seeds", type=int, default=1, help="track with the sampler's seeds 0..N-1, one row each (default 1)")
     args = parser.parse_args()
@@ -133,7 +134,7 @@ def main() -> None:
         parser.error("--seeds must be at least 1")
     if args.residual and "qp" in args.controllers:
         parser.error("--residual tracks with sampling or servo, not qp")
-    chosen = {"samples": args.samples, "restarts": args.restarts}
+    chosen = {"samples": args.samples, "beam": args.beam, "restarts": args.restarts}
     sampler = SamplerSettings(**{name: value for name, value in chosen.items() if value is not None})
     warnings.simplefilter("ignore", PhyseditWarning)
     print(f"load average at start: {os.getloadavg()}")
