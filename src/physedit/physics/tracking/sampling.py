@@ -319,7 +319,7 @@ class _Plan:
 def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: np.random.Generator,
             progress: Progress | None, stop_at_fall: bool) -> tuple[_Node, int, int]:
     """One window-by-window search from ``first``; returns the best path's last node, the rollouts simulated and how many diverged."""
-    settings, model, evaluator, nominal = plan.settings, plan.tracking.model, plan.evaluator, plan.nominal
+    settings, model, evaluator = plan.settings, plan.tracking.model, plan.evaluator
     steps = plan.tracking.frame_steps
     last_frame = plan.reference.num_frames - 1
     beam = [first]
@@ -329,19 +329,7 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         frame2 = min(frame1 + plan.lookahead, last_frame)
         count = (frame2 - frame0) * steps
         parents = [beam[i % len(beam)] for i in range(settings.samples)]
-        offsets = rng.normal(0.0, 1.0, (settings.samples, model.nu)) * plan.spread
-        offsets[: len(beam)] = 0.0  # each survivor also tries the plain nominal
-        controls = np.repeat(nominal[frame0 * steps : frame0 * steps + count][None], settings.samples, axis=0)
-        residual = plan.tracking.residual_actuators
-        if residual.size:
-            # Half the rollouts get help: the least help, through their look-ahead too, with offsets
-            # on it in the window. The others get none, so a motion the body can do unaided costs none.
-            helped = rng.integers(0, 2, settings.samples).astype(bool)
-            helped[: len(beam)] = False
-            offsets[np.ix_(~helped, residual)] = 0.0
-            for sample in np.flatnonzero(helped):
-                controls[sample, :, residual] += plan.least_help[frame0 * steps : frame0 * steps + count].T
-        controls[:, : (frame1 - frame0) * steps] += offsets[:, None, :]
+        controls = _controls(plan, rng, len(beam), frame0 * steps, (frame1 - frame0) * steps, count)
         states, _ = pool.rollout(
             model, datas, np.array([p.state for p in parents]), controls,
             initial_warmstart=np.zeros((settings.samples, model.nv)),
@@ -368,6 +356,7 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         rollouts += settings.samples
         diverged += int(np.count_nonzero(~sound_ahead))
         costs = np.array([p.cost for p in parents]) + at_end + ahead
+        residual = plan.tracking.residual_actuators
         if residual.size:
             costs += settings.residual_price * _help(controls[:, : window_end + 1, residual], plan.help_scale)
         path_fell = np.array([p.fell for p in parents]) | (at_end >= FALLEN)
@@ -383,6 +372,29 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         if stop_at_fall and all(node.fell for node in beam):
             break  # every surviving path has fallen, in this window or before
     return beam[0], rollouts, diverged
+
+
+def _controls(plan: _Plan, rng: np.random.Generator, survivors: int, start: int, window: int, count: int) -> np.ndarray:
+    """Shape (samples, count, nu): the rollouts' controls over ``count`` steps from step ``start``.
+
+    The nominal, plus each rollout's offsets held over the first ``window`` steps; rollouts
+    0..survivors-1 (one per survivor) keep the plain nominal.
+    """
+    samples, nu = plan.settings.samples, plan.tracking.model.nu
+    offsets = rng.normal(0.0, 1.0, (samples, nu)) * plan.spread
+    offsets[:survivors] = 0.0
+    controls = np.repeat(plan.nominal[start : start + count][None], samples, axis=0)
+    residual = plan.tracking.residual_actuators
+    if residual.size:
+        # Half the rollouts get help: the least help, through their look-ahead too, with offsets on
+        # it in the window. The others get none, so a motion the body can do unaided costs none.
+        helped = rng.integers(0, 2, samples).astype(bool)
+        helped[:survivors] = False
+        offsets[np.ix_(~helped, residual)] = 0.0
+        for sample in np.flatnonzero(helped):
+            controls[sample, :, residual] += plan.least_help[start : start + count].T
+    controls[:, :window] += offsets[:, None, :]
+    return controls
 
 
 def _help(wrenches: np.ndarray, help_scale: np.ndarray) -> np.ndarray:
