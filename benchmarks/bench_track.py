@@ -20,8 +20,8 @@ Edited walks: each walk (--walks) edited onto each shipped terrain with ``physed
 solver, path laid along +x), then tracked on that terrain (a plane for flat and slope, else its
 height field).
 
---residual tracks in residual mode (sampling and servo only) and adds the help the root residual
-gave: mean and 95th percentile of its force [%BW].
+--residual tracks in residual mode (the sampler only) and adds the help the root residual gave:
+mean and 95th percentile of its force [%BW].
 
 Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers qp servo sampling] [--max-seconds 6]
      [--terrains] [--skip-flat] [--z0] [--residual] [--walks 02_01-walk 07_01-walk 08_01-walk]
@@ -122,7 +122,7 @@ def main() -> None:
         "--z0", action="store_true",
         help="track the shared clips on the plane z = 0 instead of the ground each was captured on",
     )
-    parser.add_argument("--residual", action="store_true", help="track in residual mode and report the help (sampling, servo)")
+    parser.add_argument("--residual", action="store_true", help="track in residual mode and report the help (sampling only)")
     parser.add_argument("--walks", nargs="+", default=list(WALKS), help="walks to edit onto the terrains")
     parser.add_argument("--terrain-names", nargs="+", default=list(TERRAINS), choices=TERRAINS, help="shipped terrains to edit onto (default all)")
     parser.add_argument("--samples", type=int, help="the sampler's rollouts per window (default: SamplerSettings')")
@@ -132,8 +132,8 @@ def main() -> None:
     args = parser.parse_args()
     if args.seeds < 1:
         parser.error("--seeds must be at least 1")
-    if args.residual and "qp" in args.controllers:
-        parser.error("--residual tracks with sampling or servo, not qp")
+    if args.residual and args.controllers != ["sampling"]:
+        parser.error("--residual tracks with --controllers sampling alone")
     chosen = {"samples": args.samples, "beam": args.beam, "restarts": args.restarts}
     sampler = SamplerSettings(**{name: value for name, value in chosen.items() if value is not None})
     warnings.simplefilter("ignore", PhyseditWarning)

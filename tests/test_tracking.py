@@ -105,20 +105,16 @@ def test_reference_walking_into_the_ground_fails_at_half_a_metre(controller):
         assert result.meta["sampler"]["rollouts"] <= QUICK.samples * windows * (QUICK.restarts + 1)
 
 
-@pytest.mark.parametrize("controller", ["servo", "sampling"])
-def test_residual_mode_holds_a_hovering_body_with_its_weight(controller):
+def test_residual_mode_holds_a_hovering_body_with_its_weight():
     motion = shifted(standing()[:120], [0.0, 0.0, 1.0])
-    # The sampler needs its look-ahead to see that a window without help ends in a fall.
-    result = track(motion, controller=controller, residual=True, sampler=SamplerSettings(samples=16, beam=2))
+    # The search needs its look-ahead to see that a window without help ends in a fall.
+    result = track(motion, residual=True, sampler=SamplerSettings(samples=16, beam=2))
     assert result.fall is None
     help_ = result.series["residual_force_pct_bw"]
-    if controller == "servo":
-        assert result["residual_force_mean"] == pytest.approx(100.0, abs=5.0)  # %BW
-    else:
-        # Frame 0 records no control, and the last window (frames 108-119 of windows of 12), with no
-        # look-ahead left, has no fall to stave off: it takes no help.
-        assert help_[1:109].mean() == pytest.approx(100.0, abs=5.0)  # %BW
-        assert help_[109:].max() < 5.0
+    # Frame 0 records no control, and the last window (frames 108-119 of windows of 12), with no
+    # look-ahead left, has no fall to stave off: it takes no help.
+    assert help_[1:109].mean() == pytest.approx(100.0, abs=5.0)  # %BW
+    assert help_[109:].max() < 5.0
     assert "residual_force_pct_bw" in result.series
     unaided = [metric.name for metric in standing_result().metrics]
     assert "residual_force_mean" not in unaided
@@ -263,6 +259,8 @@ def test_a_body_lying_face_down_fails_by_touching_the_ground():
 def test_bad_parameters_are_refused():
     with pytest.raises(ParameterError, match="controller"):
         track(standing(), controller="rl")
+    with pytest.raises(ParameterError, match="residual mode"):
+        track(standing()[:10], controller="servo", residual=True)
     with pytest.raises(ParameterError, match="residual_sigma"):
         SamplerSettings(residual_sigma=-0.01)
     with pytest.raises(ParameterError, match="samples"):

@@ -69,5 +69,6 @@ def test_bad_input_exits_two(tmp_path, standing_clip, capsys):
     assert main(["track", str(standing_clip), "--threshold", "nonsense=1"]) == 2
     assert main(["track", str(standing_clip), "-o", str(standing_clip)]) == 2
     assert main(["track", str(standing_clip), "--controller", "qp", "--residual"]) == 2
+    assert main(["track", str(standing_clip), "--controller", "servo", "--residual"]) == 2
     assert main(["track", str(standing_clip), "--samples", "2"]) == 2  # fewer than the beam of 4
     assert "physedit: error:" in capsys.readouterr().err

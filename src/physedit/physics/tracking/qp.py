@@ -95,8 +95,6 @@ class QPGains:
 class TaskSpaceController:
     """Torques for the humanoid's motors from the task-space QP (see the module docstring)."""
 
-    residual = False
-
     def __init__(self, tracking: TrackingModel, reference: Reference, feet: FootReference, gains: QPGains = QPGains()):
         if tracking.actuators != "motor":
             raise ParameterError("the task-space controller drives torque motors: build the model with actuators='motor'")
@@ -162,8 +160,8 @@ class TaskSpaceController:
         chosen = planned or touching
         return [entry[:3] for entry in chosen], {entry[0] for entry in chosen}
 
-    def control(self, data: mujoco.MjData, step: int) -> np.ndarray:
-        """Set ``data.ctrl`` for reference step ``step`` (call after ``mj_step1``); returns the planned root residual (zeros)."""
+    def control(self, data: mujoco.MjData, step: int) -> None:
+        """Set ``data.ctrl`` for reference step ``step`` (call after ``mj_step1``)."""
         model = self.tracking.model
         gains = self.gains
         nv = model.nv
@@ -233,7 +231,6 @@ class TaskSpaceController:
         qacc, forces = solution[:nv], solution[nv:]
         torque = self._full[6:] @ qacc + bias[6:] - force_jacobian[:, 6:].T @ forces
         data.ctrl[:] = np.clip(torque / self._gear, -1.0, 1.0)
-        return np.zeros(6)
 
     def _solve(self, hessian: np.ndarray, gradient: np.ndarray, force_jacobian: np.ndarray, bias: np.ndarray,
                nv: int, edges: int) -> np.ndarray:

@@ -20,11 +20,9 @@ ground is what cancels the root residual, within the friction cones and the sole
 whatever cannot be cancelled shows as the root falling behind its reference, which the root
 feedback then acts on. The torques go to the humanoid's motors, clipped to their limits.
 
-With a root residual allowed (``residual=True``) the residual term of phi is priced down by
-``residual_price`` and the residual motors apply r of the chosen accelerations, which the
-simulation then realises exactly: the contacts still take all they can at little cost (their
-stiffness makes the needed acceleration changes tiny), and what they cannot give, the weight of a
-hovering body, say, is the help the motion needs.
+The residual mode is the sampler's (``sampling``): with the residual motors applying this servo's
+r (priced down in phi), the servo fell on 11 of 13 captured clips and charged 129-774 %BW
+(docs/tracking.md).
 """
 
 from __future__ import annotations
@@ -52,7 +50,6 @@ class ServoGains:
         root_weight: Weight W of a root acceleration change relative to a joint's.
         deviation_weight: c, the price of changing accelerations against the root residual.
         iterations: Gauss-Newton steps per simulation step, at most.
-        residual_price: The residual term's weight in phi when a root residual is allowed.
     """
 
     joint_frequency: float = 40.0
@@ -62,10 +59,9 @@ class ServoGains:
     root_weight: float = 10.0
     deviation_weight: float = 0.1
     iterations: int = 8
-    residual_price: float = 0.003
 
     def __post_init__(self) -> None:
-        for name in ("joint_frequency", "root_stiffness", "root_damping", "root_weight", "deviation_weight", "residual_price"):
+        for name in ("joint_frequency", "root_stiffness", "root_damping", "root_weight", "deviation_weight"):
             if not getattr(self, name) > 0:
                 raise ParameterError(f"servo gain {name} must be positive, got {getattr(self, name)}")
         if self.iterations < 0:
@@ -75,7 +71,7 @@ class ServoGains:
 class InverseDynamicsServo:
     """Torques for the humanoid's motors that follow a reference (see the module docstring)."""
 
-    def __init__(self, tracking: TrackingModel, reference: Reference, gains: ServoGains = ServoGains(), residual: bool = False):
+    def __init__(self, tracking: TrackingModel, reference: Reference, gains: ServoGains = ServoGains()):
         if tracking.actuators != "motor":
             raise ParameterError("the inverse-dynamics servo drives torque motors: build the model with actuators='motor'")
         self.tracking = tracking
@@ -83,9 +79,8 @@ class InverseDynamicsServo:
         self.gains = gains
         model = tracking.model
         self._feedback = JointFeedback(model)
-        if residual and tracking.residual_actuators.size != 6:
-            raise ParameterError("residual=True needs a tracking model built with residual=True")
-        self.residual = residual
+        if tracking.residual_actuators.size:
+            raise ParameterError("the servo runs without residual motors (the residual mode is the sampler's)")
         self._weights = np.ones(model.nv)
         self._weights[:6] = gains.root_weight
         joints = tracking.joint_actuators
@@ -105,21 +100,13 @@ class InverseDynamicsServo:
             gains.root_damping, gains.joint_damping_ratio,
         )
 
-    def control(self, data: mujoco.MjData, step: int) -> np.ndarray:
-        """Set ``data.ctrl`` for reference step ``step`` (call after ``mj_step1``).
-
-        Returns:
-            Shape (6,), the residual wrench applied (residual mode) or the root residual the
-            contacts could not cancel (otherwise); generalised force on the free joint: force [N]
-            in world axes, moment [N m] in the root's frame.
-        """
+    def control(self, data: mujoco.MjData, step: int) -> None:
+        """Set ``data.ctrl`` for reference step ``step`` (call after ``mj_step1``)."""
         model = self.tracking.model
         wanted = self.desired_accelerations(data, step)
         cost = self.gains.deviation_weight * self._weights
         mujoco.mj_solveM(model, data, self._inverse_rows, self._unit)
         chol = np.linalg.cholesky(self._inverse_rows[:, :6] + 1e-12 * np.eye(6))
-        if self.residual:
-            chol *= np.sqrt(self.gains.residual_price)
         mujoco.mj_fullM(model, data, self._full)
         torque_scale = 1.0 / np.sqrt(np.diag(self._full)[self._joint_dofs])
 
@@ -133,7 +120,6 @@ class InverseDynamicsServo:
         data.qacc[:] = wanted
         mujoco.mj_inverse(model, data)
         best = wanted.copy()
-        residual = data.qfrc_inverse[:6].copy()
         scaled, over = violation()
         best_phi = float(scaled @ scaled)
         step_size = 1.0
@@ -155,7 +141,7 @@ class InverseDynamicsServo:
             phi = float(trial @ trial + change @ (cost * change))
             if phi < best_phi:
                 best[:] = data.qacc
-                best_phi, scaled, over, residual = phi, trial, trial_over, data.qfrc_inverse[:6].copy()
+                best_phi, scaled, over = phi, trial, trial_over
                 step_size = 1.0
             else:
                 step_size *= 0.3
@@ -165,9 +151,6 @@ class InverseDynamicsServo:
             data.qacc[:] = best
             mujoco.mj_inverse(model, data)
         data.ctrl[self._joint_actuators] = np.clip(data.qfrc_inverse[self._joint_dofs] / self._gear, -1.0, 1.0)
-        if self.residual:
-            data.ctrl[self.tracking.residual_actuators] = residual
-        return residual
 
     def _slope(self, data: mujoco.MjData, dofs: np.ndarray) -> np.ndarray:
         """Shape (6 + k, nv): d(qfrc_inverse) / d(qacc) for the root rows and rows ``dofs`` (k,).

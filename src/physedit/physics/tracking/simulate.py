@@ -46,9 +46,9 @@ def run_servo(
     for frame in range(1, reference.num_frames):
         for step in range((frame - 1) * steps, frame * steps):
             mujoco.mj_step1(model, data)
-            remaining = servo.control(data, step)
+            servo.control(data, step)
             mujoco.mj_step2(model, data)
-        positions = recorder.add(data.qpos, data.qvel, data.ctrl, remaining if servo.residual else None)
+        positions = recorder.add(data.qpos, data.qvel, data.ctrl)
         if progress is not None:
             progress(frame + 1, reference.num_frames)
         if fall is None:

@@ -7,8 +7,8 @@ default, ``sampling``, searches PD-target offsets window by window in batched ro
 whose verdict on a walk means something. The fast ones, the ``qp`` (task-space QP with contact
 forces, ``qp``) and the ``servo`` (inverse dynamics through the soft contacts, ``servo``), run
 faster than real time but fall on most walks (docs/tracking.md). ``residual=True`` lets a root
-wrench help and reports how much help the motion needed: with the sampler, the help its search
-chose to take (it prices help); with the servo, what its inverse dynamics left over.
+wrench help and reports how much help the motion needed: the help the sampler's search chose to
+take (it prices help).
 """
 
 from __future__ import annotations
@@ -60,7 +60,7 @@ def track(
         motion: The reference (at least 3 frames).
         terrain: A ``physedit.terrain.Terrain``, or None for the plane z = 0.
         controller: "sampling" (the default), "qp", or "servo".
-        residual: Allow a root residual wrench (sampling or servo) and report it as help needed.
+        residual: Allow a root residual wrench (sampling only) and report it as help needed.
         seed: Seed of the sampler's random offsets (the servo is deterministic).
         body_mass: Humanoid mass [kg] when ``humanoid`` is not given.
         humanoid: A humanoid built for the motion's skeleton.
@@ -78,8 +78,8 @@ def track(
     """
     if controller not in CONTROLLERS:
         raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
-    if residual and controller == "qp":
-        raise ParameterError("the residual mode runs with the sampling or servo controller, not qp")
+    if residual and controller != "sampling":
+        raise ParameterError(f"the residual mode runs with the sampling controller, not {controller}")
     started = time.perf_counter()
     humanoid = humanoid or build_humanoid(motion.skeleton, body_mass)
     actuators = "position" if controller == "sampling" else "motor"
@@ -99,7 +99,7 @@ def track(
         with threadpool_limits(1):  # BLAS threads only slow the per-step solve of small matrices
             recording, fall = run_servo(TaskSpaceController(tracking, reference, feet, qp_gains or QPGains()), detector, progress, stop_at_fall)
     elif controller == "servo":
-        servo = InverseDynamicsServo(tracking, reference, gains or ServoGains(), residual)
+        servo = InverseDynamicsServo(tracking, reference, gains or ServoGains())
         recording, fall = run_servo(servo, detector, progress, stop_at_fall)
     else:
         recording, fall, search = run_sampler(
