@@ -21,7 +21,8 @@ solver, path laid along +x), then tracked on that terrain (a plane for flat and 
 height field).
 
 --residual tracks in residual mode (the sampler only) and adds the help the root residual gave:
-mean and 95th percentile of its force [%BW].
+mean and 95th percentile of its force [%BW], next to the least help the clip's inverse dynamics
+asks for (the check's residual_force_mean, the "ID %BW" column).
 
 Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers qp servo sampling] [--max-seconds 6]
      [--terrains] [--skip-flat] [--z0] [--residual] [--walks 02_01-walk 07_01-walk 08_01-walk]
@@ -40,6 +41,7 @@ import numpy as np
 
 from physedit.errors import PhyseditWarning
 from physedit.motion import read_bvh
+from physedit.physics import check
 from physedit.physics.tracking import SamplerSettings, track
 from physedit.terrain import captured_terrain
 
@@ -62,7 +64,10 @@ def _row(label: str, controller: str, motion, terrain=None, sampler: SamplerSett
     result = track(motion, terrain, controller, residual, seed=seed, sampler=sampler)
     wall = time.perf_counter() - started
     fall = result.fall
-    help_ = {"help_pct": result["residual_force_mean"], "help_p95": result["residual_force_p95"]} if residual else {}
+    help_ = {} if not residual else {
+        "help_pct": result["residual_force_mean"], "help_p95": result["residual_force_p95"],
+        "least_help_pct": check(motion, terrain)["residual_force_mean"],
+    }
     return {**help_,
         "clip": label, "controller": controller, "success": fall is None, "tracked_s": result["time_tracked"],
         "duration_s": motion.duration, "mpjpe_mm": result["mpjpe_global"],
@@ -85,12 +90,12 @@ def _print(rows: list[dict], title: str) -> None:
     print(f"\n{title}")
     helped = "help_pct" in rows[0]
     print(f"{'clip':44s} {'ctrl':8s} {'ok':3s} {'tracked':>15s} {'MPJPE mm':>9s} {'rel. mm':>9s} {'x real time':>11s}"
-          + (f" {'help %BW':>9s} {'p95 %BW':>8s}" if helped else "") + "  why")
+          + (f" {'help %BW':>9s} {'p95 %BW':>8s} {'ID %BW':>7s}" if helped else "") + "  why")
     for row in rows:
         tracked = f"{row['tracked_s']:.2f}/{row['duration_s']:.2f} s"
         print(f"{row['clip']:44s} {row['controller']:8s} {'yes' if row['success'] else 'no':3s} {tracked:>15s} "
               f"{row['mpjpe_mm']:9.1f} {row['relative_mm']:9.1f} {row['rt']:11.2f}"
-              + (f" {row['help_pct']:9.1f} {row['help_p95']:8.1f}" if helped else "") + f"  {row['why']}")
+              + (f" {row['help_pct']:9.1f} {row['help_p95']:8.1f} {row['least_help_pct']:7.1f}" if helped else "") + f"  {row['why']}")
     for controller in sorted({row["controller"] for row in rows}):
         mine = [row for row in rows if row["controller"] == controller]
         share = np.mean([row["tracked_s"] / row["duration_s"] for row in mine])
