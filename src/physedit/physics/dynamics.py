@@ -71,12 +71,20 @@ class Dynamics:
         return self.needed_moment - self.contact_moment
 
 
-def root_residual(dynamics: Dynamics, root_qpos: np.ndarray) -> np.ndarray:
-    """Shape (T, 6): the residual wrench as a generalised force on the free joint of roots ``root_qpos`` (T, 7).
+def about_centre_of_mass(generalised: np.ndarray, root_qpos: np.ndarray, com: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A generalised force on the free joint (T, 6) of roots ``root_qpos`` (T, 7) as a wrench about
+    the centre of mass ``com`` (T, 3): force [N] and moment [N m], world axes, (T, 3) each.
 
-    Force in world axes [N], then the moment about the root's origin in the root's frame [N m]:
-    what six motors on the free joint apply.
+    The free joint's force is in world axes, its moment about the root's origin in the root's frame.
     """
+    force = generalised[:, 0:3]
+    about_root = rotations.rotate(root_qpos[:, 3:7], generalised[:, 3:6])
+    return force, about_root - np.cross(com - root_qpos[:, 0:3], force)
+
+
+def root_residual(dynamics: Dynamics, root_qpos: np.ndarray) -> np.ndarray:
+    """Shape (T, 6): the residual wrench as a generalised force on the free joint of roots
+    ``root_qpos`` (T, 7), what six motors on it apply: the inverse of ``about_centre_of_mass``."""
     lever = dynamics.com - root_qpos[:, 0:3]
     moment = dynamics.residual_moment + np.cross(lever, dynamics.residual_force)
     local = rotations.rotate(rotations.conjugate(root_qpos[:, 3:7]), moment)
@@ -174,11 +182,7 @@ def inverse_dynamics(
     model = humanoid.model
     qfrc = generalised_forces(replay)
     com = centre_of_mass(humanoid, poses)
-    root_position = replay.qpos[:, 0:3]
-    root_rotation = replay.qpos[:, 3:7]
-    needed_force = qfrc[:, 0:3]
-    moment_about_root = rotations.rotate(root_rotation, qfrc[:, 3:6])
-    needed_moment = moment_about_root - np.cross(com - root_position, needed_force)
+    needed_force, needed_moment = about_centre_of_mass(qfrc[:, 0:6], replay.qpos[:, 0:7], com)
 
     scale_length = humanoid.height
     weight = humanoid.body_mass * float(np.linalg.norm(model.opt.gravity))

@@ -18,6 +18,7 @@ import numpy as np
 
 from physedit.motion import rotations
 from physedit.physics import balance
+from physedit.physics.dynamics import about_centre_of_mass
 from physedit.physics.probes import body_points
 from physedit.physics.tracking.model import TrackingModel
 from physedit.motion.kinematics import WorldPoses
@@ -109,11 +110,11 @@ class Recorder:
         return positions
 
     def _about_com(self, residual: np.ndarray) -> np.ndarray:
-        """The free joint's generalised force (6,) (moment about the root in its frame) as force and moment about the centre of mass, world axes."""
+        """The free joint's generalised force (6,) as force and moment about the centre of mass, world axes."""
         data = self._data
         root = self.tracking.body_ids[0]
-        moment = rotations.rotate(data.xquat[root], residual[3:]) - np.cross(data.subtree_com[root] - data.xpos[root], residual[:3])
-        return np.concatenate([residual[:3], moment])
+        root_qpos = np.concatenate([data.xpos[root], data.xquat[root]])
+        return np.concatenate(about_centre_of_mass(residual[None], root_qpos[None], data.subtree_com[root][None]), axis=1)[0]
 
     def _feet(self, positions: np.ndarray, orientations: np.ndarray) -> tuple[float, float, float]:
         """Normal force, slip speed and CoP margin of the feet's ground contacts."""
