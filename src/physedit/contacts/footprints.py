@@ -243,11 +243,9 @@ def onto_terrain(
             allowed = max(max_rise_m, abs(_height(footprint.positions) - previous[0]))
             rise = (previous[1], allowed)
         shift, restepped = _shift(points, clearance, terrain, max_shift_m, rise)
-        heading = _heading(points)
-        points[:, :2] += shift * heading
-        points[:, 2] += _lift(points[None], clearance, terrain)[0]
         if restepped:
-            carried = carried + shift * heading
+            carried = carried + shift * _heading(points)
+        points = _placed(points, shift, clearance, terrain)
         moved.append(replace(footprint, positions=points, shift_m=shift, restepped=restepped))
         turns.append(turn)
         previous = (_height(footprint.positions), _height(points))
@@ -277,6 +275,15 @@ def _lift(points: np.ndarray, clearance: np.ndarray, terrain: Ground) -> np.ndar
     return np.max(ground + clearance - points[..., 2], axis=-1)
 
 
+def _placed(points: np.ndarray, shift: float, clearance: np.ndarray, terrain: Ground) -> np.ndarray:
+    """Shape (P, 3): a footprint at ``points`` (P, 3) moved ``shift`` [m] along the foot and raised
+    (or lowered) onto the terrain at its points' clearances (P,)."""
+    placed = points.copy()
+    placed[:, :2] += shift * _heading(points)
+    placed[:, 2] += _lift(placed[None], clearance, terrain)[0]
+    return placed
+
+
 def _shift(
     points: np.ndarray,
     clearance: np.ndarray,
@@ -295,9 +302,7 @@ def _shift(
     shift = 0.0 if shift is None else shift
     if rise is None:
         return shift, False
-    shifted = points.copy()
-    shifted[:, :2] += shift * _heading(points)
-    height = _height(shifted) + _lift(shifted[None], clearance, terrain)[0]
+    height = _height(_placed(points, shift, clearance, terrain))
     if _overshoot(np.array([height]), *rise)[0] == 0:
         return shift, False
     restep = _first_shift(points, terrain, MAX_RESTEP_M, (clearance, *rise))
