@@ -11,7 +11,6 @@ from physedit.contacts import (
     constraints_from_contacts,
     detect_contacts,
     find_foot_points,
-    heel_backs,
 )
 from physedit.editing import spline_solver
 from physedit.editing.edit import constraint_samples, evaluate_result, foot_point_set, prepare
@@ -22,7 +21,7 @@ from physedit.editing.evaluation import (
     high_frequency_energy,
     rotation_jerk,
 )
-from physedit.editing.samples import ConstraintSamples, EditProblem, PointSet
+from physedit.editing.samples import ConstraintSamples, EditProblem
 from physedit.motion import rotations, world_poses
 from physedit.terrain import flat, shipped
 
@@ -90,15 +89,13 @@ def test_a_swinging_heel_is_kept_from_reaching_deep_into_the_steps(results, clip
     # The back of the heel (where the humanoid's heel box ends) is no foot point: unchecked, it
     # catches a tread's nose as the foot swings past or comes down onto the next tread.
     stairs = terrains["stairs_up"]
-    skeleton = clips["02_01-walk"].skeleton
-    backs = heel_backs(skeleton, find_foot_points(skeleton))
-    points = PointSet(tuple(b.name for b in backs), [skeleton.index(b.joint) for b in backs], [b.offset for b in backs])
+    points = prepare(clips["02_01-walk"], stairs).problem.heel_backs
 
     def deepest_while_free(result):
         depth = -stairs.vertical_distance(points.positions(world_poses(result.motion)))  # (T, 2)
         free = np.ones(depth.shape, bool)
         for c in result.constraints:
-            free[c.first : c.last + 1, [b.name.startswith(c.point.split("_")[0]) for b in backs]] = False
+            free[c.first : c.last + 1, [name.startswith(c.point.split("_")[0]) for name in points.names]] = False
         return depth[free].max()
 
     assert deepest_while_free(results["02_01-walk", "stairs_up"]) <= spline_solver.HEEL_BACK_DEPTH_M + 0.002
