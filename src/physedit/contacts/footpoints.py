@@ -60,20 +60,16 @@ class RestSole:
 def rest_sole(ankle: np.ndarray, up: np.ndarray, ball: np.ndarray | None, tip: np.ndarray) -> RestSole:
     """The sole of a foot (``RestSole``) from rest positions (3,) of its ankle, ball (None: no toe
     bone) and tip, and the leg's direction ``up`` (3,) from the ankle."""
-    up = _unit(up)
+    up = rotations.normalize(up)
     if ball is not None and np.linalg.norm(tip - ball) > 1e-6:
-        along = _unit(tip - ball)
+        along = rotations.normalize(tip - ball)
     else:
         reach = tip - ankle
-        along = _unit(reach - np.dot(reach, up) * up)
-    normal = _unit(up - np.dot(up, along) * along)
+        along = rotations.normalize(reach - np.dot(reach, up) * up)
+    normal = rotations.normalize(up - np.dot(up, along) * along)
     heel = ankle - np.dot(ankle - tip, normal) * normal
     heel_to_tip = float(np.dot(tip - heel, along))
     return RestSole(along, normal, heel, heel_to_tip, heel - HEEL_EXTENSION * heel_to_tip * along)
-
-
-def _unit(vector: np.ndarray) -> np.ndarray:
-    return vector / np.linalg.norm(vector)
 
 
 @dataclass(frozen=True)

@@ -185,7 +185,7 @@ def _fitted(shape: np.ndarray, rows: list[int], rests: np.ndarray) -> np.ndarray
     the rests' mean."""
     centre = shape[rows].mean(axis=0)
     if len(rows) == 2:
-        turn = alignment(_unit(shape[rows[1]] - shape[rows[0]]), _unit(rests[1] - rests[0]))
+        turn = alignment(rotations.normalize(shape[rows[1]] - shape[rows[0]]), rotations.normalize(rests[1] - rests[0]))
         shape = rotations.rotate(turn, shape - centre) + centre
     return shape + (rests.mean(axis=0) - centre)
 
@@ -201,10 +201,6 @@ def alignment(from_vectors: np.ndarray, to_vectors: np.ndarray) -> np.ndarray:
     sine = np.linalg.norm(cross, axis=-1, keepdims=True)
     angle = np.arctan2(sine, np.sum(from_vectors * to_vectors, axis=-1, keepdims=True))
     return rotations.exp(cross * (angle / np.maximum(sine, 1e-12)))
-
-
-def _unit(vectors: np.ndarray) -> np.ndarray:
-    return vectors / np.linalg.norm(vectors, axis=-1, keepdims=True)
 
 
 def onto_terrain(
@@ -256,8 +252,8 @@ def _turned(points: np.ndarray, terrain: Ground, source_ground: Ground) -> tuple
     """The points turned about their centre from the capture ground's normal to the terrain's, and
     the rotation (4,)."""
     xy = points[:, :2]
-    source_up = _unit(source_ground.normal_at(xy).mean(axis=0))
-    terrain_up = _unit(terrain.normal_at(xy).mean(axis=0))
+    source_up = rotations.normalize(source_ground.normal_at(xy).mean(axis=0))
+    terrain_up = rotations.normalize(terrain.normal_at(xy).mean(axis=0))
     turn = alignment(source_up, terrain_up)
     centre = points.mean(axis=0)
     return rotations.rotate(turn, points - centre) + centre, turn

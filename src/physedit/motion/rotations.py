@@ -67,7 +67,7 @@ def change_basis(q: np.ndarray, basis: np.ndarray) -> np.ndarray:
 
 
 def normalize(q: np.ndarray) -> np.ndarray:
-    """Scale quaternions to unit length, (..., 4)."""
+    """Scale quaternions (..., 4), or any vectors (..., n), to unit length along the last axis."""
     q = np.asarray(q, dtype=float)
     return q / np.linalg.norm(q, axis=-1, keepdims=True)
 
