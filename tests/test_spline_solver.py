@@ -190,8 +190,9 @@ def test_a_swing_foot_is_lifted_along_a_smooth_envelope(clips):
     prepared = prepare(clips["02_01-walk"], ridge)
     problem = prepared.problem
     poses = world_poses(prepared.baseline())
-    options = spline_solver.SplineOptions()
-    added = spline_solver._clearance_samples(poses, ridge, problem, problem.samples, options)
+    # The envelope alone: no lift-off ramp (tested below).
+    options = spline_solver.SplineOptions(clearance_ramp_s=0.0)
+    added = spline_solver._clearance_samples(poses, ridge, problem, problem.samples, options, clips["02_01-walk"].fps)
     positions = problem.foot_points.positions(poses)
     names = list(problem.foot_points.names)
     width = 2 * options.clearance_smoothing_frames + 1
@@ -218,6 +219,37 @@ def test_a_swing_foot_is_lifted_along_a_smooth_envelope(clips):
         assert np.all(np.abs(np.diff(lift))[consecutive] <= lift.max() / width + 1e-9)
         checked += consecutive.sum()
     assert checked > 20 and added.targets[:, 2].max() > 0.0
+
+
+def test_a_foot_leaving_with_its_toe_in_the_ground_is_not_lifted_in_a_jump(clips):
+    # 07_12's right toe tip is 2 cm in the floor as its ball lifts off (frame 24): the capture's
+    # toe joint flexes into the floor at push-off. Lifted whole at once, the foot's targets jump
+    # 3.2 cm in a frame there; ramped in after lift-off, with the toe turned up about the ball it
+    # left, no point's target moves more than 1 cm per frame, and none is in the ground.
+    flat = shipped("flat")
+    clip = clips["07_12-brisk_walk"]
+    prepared = prepare(clip, flat)
+    problem = prepared.problem
+    poses = world_poses(prepared.baseline())
+    positions = problem.foot_points.positions(poses)
+    names = list(problem.foot_points.names)
+
+    def largest_step(ramp_s):
+        options = spline_solver.SplineOptions(clearance_ramp_s=ramp_s)
+        added = spline_solver._clearance_samples(poses, flat, problem, problem.samples, options, clip.fps)
+        steps = []
+        for name in names:
+            mine = np.array([n == name for n in added.names])
+            frames = added.frames[mine]
+            lift = np.zeros(clip.num_frames)  # 0 where the point has no target
+            lift[frames] = added.targets[mine, 2] - positions[frames, names.index(name), 2]
+            height = flat.vertical_distance(added.targets[mine])
+            assert np.all(height >= -options.penetration_tolerance_m)
+            steps.append(np.abs(np.diff(lift)).max())
+        return max(steps)
+
+    assert largest_step(0.0) > 0.025
+    assert largest_step(spline_solver.CLEARANCE_RAMP_S) < 0.01
 
 
 def test_the_report_is_json_and_counts_the_levels(results):

@@ -47,6 +47,8 @@ CLEARANCE_SPACING_S = 0.25
 #: down (the humanoid's heel box is a guess at the heel's shape), and no deeper: on stairs they
 #: catch a tread's nose 41-54 mm deep.
 HEEL_BACK_DEPTH_M = 0.03
+#: Time [s] a free foot's clearance lift takes to ramp in after the foot's last planted frame.
+CLEARANCE_RAMP_S = 0.1
 
 
 @dataclass(frozen=True)
@@ -73,6 +75,10 @@ class SplineOptions:
         clearance_pad_frames: Frames on each side of a penetration that also get clearance targets.
         clearance_smoothing_frames: Half-width of the envelope a free foot's lift follows in
             [frames] (a maximum filter, then a moving average: never less than a frame needs).
+        clearance_ramp_s: Time over which a free foot's lift ramps in after the foot's last planted
+            frame in [s]; until then what the lift does not clear is turned up about the point held
+            there (a toe still in the ground after ball lift-off turns up about the ball). 0: the
+            whole lift at once, the foot jumping up at lift-off.
         heel_back_depth_m: How deep below the terrain the back of a heel (``problem.heel_backs``)
             may reach while nothing of its foot is held, in [m]; a foot reaching deeper is lifted
             with the free foot's envelope. None: not checked.
@@ -92,6 +98,7 @@ class SplineOptions:
     max_clearance_rounds: int = 8
     clearance_pad_frames: int = 2
     clearance_smoothing_frames: int = 3
+    clearance_ramp_s: float = CLEARANCE_RAMP_S
     heel_back_depth_m: float | None = HEEL_BACK_DEPTH_M
 
     @classmethod
@@ -114,6 +121,8 @@ class SplineOptions:
             raise ParameterError(
                 f"clearance_smoothing_frames must be a whole number >= 0, got {chosen.clearance_smoothing_frames}"
             )
+        if not chosen.clearance_ramp_s >= 0:
+            raise ParameterError(f"clearance_ramp_s must be a time >= 0 in seconds, got {chosen.clearance_ramp_s}")
         if chosen.heel_back_depth_m is not None and not chosen.heel_back_depth_m >= 0:
             raise ParameterError(
                 f"heel_back_depth_m must be a depth >= 0 in metres or null, got {chosen.heel_back_depth_m}"
@@ -175,7 +184,7 @@ def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> E
     clearance = ConstraintSamples.empty()
     rounds = 0
     while True:
-        added = _clearance_samples(poses, terrain, problem, samples, opts)
+        added = _clearance_samples(poses, terrain, problem, samples, opts, motion.fps)
         if len(added) == 0:
             break
         if rounds == opts.max_clearance_rounds:
@@ -422,6 +431,7 @@ def _clearance_samples(
     problem: EditProblem,
     samples: ConstraintSamples,
     opts: SplineOptions,
+    fps: float,
 ) -> ConstraintSamples:
     """Targets lifting every foot point that is below the terrain (and a few frames around) above it.
 
@@ -430,7 +440,9 @@ def _clearance_samples(
     a smooth envelope over time of what its lowest point needs (all its points get targets, also at
     the frames the envelope spreads to); a point whose foot has another point
     constrained is lifted by turning it about the nearest such point (the toe tip about the planted
-    ball), keeping its distance from it.
+    ball), keeping its distance from it. After a planted phase the whole-foot lift ramps in from
+    zero over ``clearance_ramp_s``: the targets pass from the planted frame's (points turned about
+    the point held there) to the lifted whole foot's, instead of the foot jumping up at lift-off.
     """
     points = problem.foot_points
     positions = points.positions(poses)  # (T, P, 3)
@@ -460,23 +472,36 @@ def _clearance_samples(
     # A free foot is lifted along a smooth envelope of what its frames need (never less), so a
     # swing foot clears a tread edge in an arc instead of tracing the edge's profile.
     smooth = _envelope(np.where(free, foot_lift, 0.0), opts.clearance_smoothing_frames)
-    foot_lift = np.where(free, smooth, foot_lift)
-    foot_near = np.any(near[:, None, :] & of_foot[None], axis=2) | (free & (foot_lift > 0))
+    foot_near = np.any(near[:, None, :] & of_foot[None], axis=2) | (free & (smooth > 0))
     whole = (foot_near & free)[:, foot] & ~taken  # every point of a free foot that needs lifting
     chosen = whole | (near & ~free[:, foot])
     frames, which = np.nonzero(chosen)
-    lifted = positions[frames, which].copy()
-    lifted[:, 2] += np.where(
-        whole[frames, which], foot_lift[frames, foot[which]], lift[frames, which]
+    is_whole = whole[frames, which]
+    # After lift-off a free foot's lift ramps in; what it does not lift yet is turned up about the
+    # point held at the foot's last planted frame (a toe still in the ground about the ball it left).
+    # A planted foot's points are turned about the nearest point held at that frame.
+    planted_at, ramp = _last_planted(~free, round(opts.clearance_ramp_s * fps))
+    held = np.where(
+        planted_at[:, foot] >= 0, taken[np.maximum(planted_at[:, foot], 0), np.arange(len(foot))], False
     )
-    pivot = _pivots(foot, positions, taken)[frames, which]
-    turn = pivot >= 0
+    raised = np.where(is_whole, (ramp * smooth)[frames, foot[which]], 0.0)
+    need = positions[frames, which, 2] + lift[frames, which]
+    lifted = positions[frames, which] + _up(raised)
+    pivot = _pivots(foot, positions, held)[frames, which]
+    turn = (pivot >= 0) & (need > lifted[:, 2])
     if np.any(turn):
-        lifted[turn] = _raised_about(
-            positions[frames[turn], pivot[turn]],
-            positions[frames[turn], which[turn]],
-            lifted[turn, 2],
-        )
+        centre = positions[frames[turn], pivot[turn]] + _up(raised[turn])
+        lifted[turn] = _raised_about(centre, lifted[turn], need[turn])
+        # Turning moves a point toward its pivot: where the ground there is higher, turn on.
+        higher = np.maximum(opts.clearance_m - terrain.vertical_distance(lifted[turn]), 0.0)
+        lifted[turn] = _raised_about(centre, lifted[turn], lifted[turn, 2] + higher)
+    # What neither reaches lifts a free foot's targets together, so they keep the foot's shape; a
+    # planted foot's point that no held point turns goes straight up.
+    short = np.zeros(free.shape)
+    np.maximum.at(short, (frames, foot[which]), np.where(is_whole, need - lifted[:, 2], 0.0))
+    lifted[is_whole, 2] += short[frames[is_whole], foot[which[is_whole]]]
+    plain = ~is_whole & ~turn
+    lifted[plain, 2] = need[plain]
     first = int(samples.constraint.max()) + 1 if len(samples) else 0
     return ConstraintSamples(
         tuple(points.names[w] for w in which),
@@ -513,11 +538,33 @@ def _envelope(values: np.ndarray, width: int) -> np.ndarray:
     return ndimage.uniform_filter1d(ndimage.maximum_filter1d(values, size, axis=0), size, axis=0)
 
 
-def _pivots(foot: np.ndarray, positions: np.ndarray, taken: np.ndarray) -> np.ndarray:
-    """Shape (T, P): per frame and point, the nearest other constrained point of the same foot, or -1."""
+def _last_planted(planted: np.ndarray, width: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per frame and foot (``planted``: (T, F) bool, something of the foot constrained), the last
+    planted frame at or before it (-1: none) and a ramp rising from 0 there to 1 ``width`` frames
+    later (smoothstep; 1 where none)."""
+    frames = np.arange(planted.shape[0])
+    last = np.full(planted.shape, -1)
+    ramp = np.ones(planted.shape)
+    for k in range(planted.shape[1]):
+        known = np.flatnonzero(planted[:, k])
+        index = np.searchsorted(known, frames, side="right") - 1
+        seen = index >= 0
+        last[seen, k] = known[index[seen]]
+        ramp[seen, k] = 1.0 - _fade((frames[seen] - last[seen, k]) / max(width, 1))
+    return last, ramp
+
+
+def _up(height: np.ndarray) -> np.ndarray:
+    """Shape (N, 3): vertical vectors of ``height`` (N,) [m]."""
+    return np.concatenate([np.zeros((len(height), 2)), np.asarray(height)[:, None]], axis=1)
+
+
+def _pivots(foot: np.ndarray, positions: np.ndarray, held: np.ndarray) -> np.ndarray:
+    """Shape (T, P): per frame and point, the nearest other point of the same foot that ``held``
+    (T, P) marks, or -1."""
     same = (foot[:, None] == foot[None, :]) & ~np.eye(len(foot), dtype=bool)  # (P, P)
     distance = np.linalg.norm(positions[:, :, None] - positions[:, None, :], axis=-1)  # (T, P, P)
-    distance = np.where(same[None] & taken[:, None, :], distance, np.inf)
+    distance = np.where(same[None] & held[:, None, :], distance, np.inf)
     nearest = np.argmin(distance, axis=2)
     return np.where(np.isfinite(np.min(distance, axis=2)), nearest, -1)
 
