@@ -273,6 +273,8 @@ def test_unknown_options_are_refused_with_the_valid_ones(clips):
         edit(clips["09_01-run"], flat(), solver="magic")
     with pytest.raises(ParameterError, match="heel_back_depth_m must be a depth >= 0"):
         edit(clips["09_01-run"], flat(), heel_back_depth_m=-0.01)
+    with pytest.raises(ParameterError, match="clearance_ramp_s must be a time >= 0"):
+        edit(clips["09_01-run"], flat(), clearance_ramp_s=-0.1)
 
 
 def test_prepare_gives_rigid_foot_targets(clips, terrains):
