@@ -490,7 +490,7 @@ def _clearance_samples(
     pivot = _pivots(foot, positions, held)[frames, which]
     turn = (pivot >= 0) & (need > lifted[:, 2])
     if np.any(turn):
-        centre = positions[frames[turn], pivot[turn]] + _up(raised[turn])
+        centre = positions[frames[turn], pivot[turn]] + _up(raised[turn])  # the foot's lift: its pivot's too
         lifted[turn] = _raised_about(centre, lifted[turn], need[turn])
         # Turning moves a point toward its pivot: where the ground there is higher, turn on.
         higher = np.maximum(opts.clearance_m - terrain.vertical_distance(lifted[turn]), 0.0)
