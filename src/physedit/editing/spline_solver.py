@@ -122,7 +122,9 @@ class SplineOptions:
                 f"clearance_smoothing_frames must be a whole number >= 0, got {chosen.clearance_smoothing_frames}"
             )
         if not chosen.clearance_ramp_s >= 0:
-            raise ParameterError(f"clearance_ramp_s must be a time >= 0 in seconds, got {chosen.clearance_ramp_s}")
+            raise ParameterError(
+                f"clearance_ramp_s must be a time >= 0 in seconds, got {chosen.clearance_ramp_s}"
+            )
         if chosen.heel_back_depth_m is not None and not chosen.heel_back_depth_m >= 0:
             raise ParameterError(
                 f"heel_back_depth_m must be a depth >= 0 in metres or null, got {chosen.heel_back_depth_m}"
@@ -478,19 +480,19 @@ def _clearance_samples(
     frames, which = np.nonzero(chosen)
     is_whole = whole[frames, which]
     # After lift-off a free foot's lift ramps in; what it does not lift yet is turned up about the
-    # point held at the foot's last planted frame (a toe still in the ground about the ball it left).
-    # A planted foot's points are turned about the nearest point held at that frame.
+    # point held at the foot's last planted frame (a toe still in the ground about the ball it
+    # left). A planted foot's points are turned about the nearest point held at that frame.
     planted_at, ramp = _last_planted(~free, round(opts.clearance_ramp_s * fps))
-    held = np.where(
-        planted_at[:, foot] >= 0, taken[np.maximum(planted_at[:, foot], 0), np.arange(len(foot))], False
-    )
+    at = planted_at[:, foot]  # (T, P)
+    held = np.where(at >= 0, taken[np.maximum(at, 0), np.arange(len(foot))], False)
     raised = np.where(is_whole, (ramp * smooth)[frames, foot[which]], 0.0)
     need = positions[frames, which, 2] + lift[frames, which]
     lifted = positions[frames, which] + _up(raised)
     pivot = _pivots(foot, positions, held)[frames, which]
     turn = (pivot >= 0) & (need > lifted[:, 2])
     if np.any(turn):
-        centre = positions[frames[turn], pivot[turn]] + _up(raised[turn])  # the foot's lift: its pivot's too
+        # The pivot rises with its foot, by the same lift as the point.
+        centre = positions[frames[turn], pivot[turn]] + _up(raised[turn])
         lifted[turn] = _raised_about(centre, lifted[turn], need[turn])
         # Turning moves a point toward its pivot: where the ground there is higher, turn on.
         higher = np.maximum(opts.clearance_m - terrain.vertical_distance(lifted[turn]), 0.0)
