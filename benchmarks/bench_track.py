@@ -22,7 +22,8 @@ height field).
 
 --residual tracks in residual mode (the sampler only) and adds the help the root residual gave:
 mean and 95th percentile of its force [%BW], next to the least help the clip's inverse dynamics
-asks for (the check's residual_force_mean, the "ID %BW" column).
+asks for (the check's residual_force_mean, the "ID %BW" column). The search without help comes
+first; "search with help" in the "why" column marks the clips it did not keep up.
 
 Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers qp servo sampling] [--max-seconds 6]
      [--terrains] [--skip-flat] [--z0] [--residual] [--walks 02_01-walk 07_01-walk 08_01-walk]
@@ -81,9 +82,14 @@ def _outcome(row: dict) -> str:
 
 
 def _restart_note(result) -> str:  # noqa: ANN001
-    """Which of the sampler's searches gave the result, when not the first."""
+    """Which of the sampler's searches gave the result, when not the first (unaided) one."""
     search = result.meta["sampler"]
-    return f"(restart {search['restart']}: seed {result.meta['seed'] + search['restart']})" if search and search["restart"] else ""
+    if not search:
+        return ""
+    seed = result.meta["seed"] + search["restart"]
+    if search["helped"]:
+        return f"(search with help, seed {seed})"
+    return f"(restart {search['restart']}: seed {seed})" if search["restart"] else ""
 
 
 def _print(rows: list[dict], title: str) -> None:

@@ -109,7 +109,8 @@ def test_residual_mode_holds_a_hovering_body_with_its_weight():
     motion = shifted(standing()[:120], [0.0, 0.0, 1.0])
     # The search needs its look-ahead to see that a window without help ends in a fall.
     result = track(motion, residual=True, sampler=SamplerSettings(samples=16, beam=2))
-    assert result.fall is None
+    # The search without help falls at once; a search with help holds the body.
+    assert result.fall is None and result.meta["sampler"]["helped"] is True
     help_ = result.series["residual_force_pct_bw"]
     # Frame 0 records no control, and the last window (frames 108-119 of windows of 12), with no
     # look-ahead left, has no fall to stave off: it takes no help.
@@ -124,16 +125,31 @@ def test_residual_help_of_a_captured_walk_is_the_least_the_check_finds_plus_the_
     whole = bundled("02_01-walk.bvh")
     floor, motion = captured_terrain(whole), whole[:120]
     # Without sampled offsets the residual motors apply the inverse dynamics' residual: the check's.
-    plain = track(motion, floor, residual=True, sampler=replace(QUICK, residual_sigma=0.0))
+    # (Help is offered from the first search on: unaided first, this walk would need none.)
+    offered = replace(QUICK, unaided_first=False)
+    plain = track(motion, floor, residual=True, sampler=replace(offered, residual_sigma=0.0))
     checked = check(motion, floor)
     assert plain.fall is None
     inner = slice(6, -6)  # the check's own mean leaves out the low-pass's edges
     difference = plain.series["residual_force_pct_bw"] - checked.series["residual_force_pct_bw"]
     assert np.abs(difference[inner]).max() < 1.0  # %BW; the motors' value is interpolated within a frame
     assert checked["residual_force_mean"] < 1.0  # a captured walk needs next to no help
-    searched = track(motion, floor, residual=True, sampler=QUICK)
+    searched = track(motion, floor, residual=True, sampler=offered)
     assert searched.fall is None
     assert searched["residual_force_mean"] < 5.0  # %BW: the search's offsets are priced
+
+
+def test_residual_mode_charges_no_help_for_a_walk_the_body_can_do_alone():
+    whole = bundled("02_01-walk.bvh")
+    floor, motion = captured_terrain(whole), whole[:120]
+    settings = SamplerSettings(samples=16, beam=2)
+    result = track(motion, floor, residual=True, sampler=settings)
+    # Its search without help keeps the body up, so that is the result: no help taken.
+    assert result.fall is None and result.meta["sampler"]["helped"] is False
+    assert result["residual_force_mean"] == 0.0 and result["residual_force_peak"] == 0.0
+    # Offered help from the first search on, the same walk is charged some: the help floor.
+    offered = track(motion, floor, residual=True, sampler=replace(settings, unaided_first=False))
+    assert offered.meta["sampler"]["helped"] is True and offered["residual_force_mean"] > 0.1
 
 
 def test_recorded_residual_is_the_wrench_about_the_centre_of_mass():

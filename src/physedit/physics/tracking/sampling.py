@@ -25,7 +25,8 @@ With the root residual motors (residual mode) the help is searched too: in each 
 rollouts apply the reference's least help (the root residual of its inverse dynamics, through the
 look-ahead too) plus Gaussian offsets (``residual_sigma``), the others none, and the cost adds
 ``residual_price`` times the window's mean help, so the search takes help where the paths without
-it fall or stray.
+it fall or stray. Before these searches one without help runs (``unaided_first``); when it keeps
+the body up to the end, that is the result, and the motion needed no help.
 
 Rollouts run in ``threads`` threads (``mujoco.rollout``); offsets come from ``numpy.random`` with
 the run's seed, and every rollout starts from a zero warm start, so a seed gives one result.
@@ -98,6 +99,8 @@ class SamplerSettings:
             offsets, as a share of body weight for the forces (of body weight x height for the moments).
         residual_price: Cost of the help a window applies (its mean force in body weights plus its
             mean moment in body weights x height), in the cost's metres of joint distance.
+        unaided_first: Residual mode: search without help first, and with help (and its restarts)
+            only when that search falls, so a motion the body can perform alone is charged none.
     """
 
     samples: int = 128
@@ -112,6 +115,7 @@ class SamplerSettings:
     restarts: int = 2
     residual_sigma: float = 0.02
     residual_price: float = 0.3
+    unaided_first: bool = True
 
     def __post_init__(self) -> None:
         if self.samples < 1 or self.beam < 1 or self.samples < self.beam or self.threads < 1:
@@ -133,11 +137,13 @@ class SamplerStats:
         rollouts: Rollouts simulated.
         diverged: Rollouts whose integration diverged (MuJoCo's "simulation is unstable" warning).
         restart: Which search gave the result (0: the first, with the run's seed; k: seed + k).
+        helped: Whether that search offered help (residual mode; False for its unaided first search).
     """
 
     rollouts: int
     diverged: int
     restart: int
+    helped: bool
 
 
 @contextmanager
@@ -257,8 +263,10 @@ def run_sampler(
 
     A search that falls starts again from the first frame with the next seed, up to
     ``settings.restarts`` times (seeds ``seed``, ``seed + 1``, ...); the first search that tracks
-    the clip to its end, else the one that lasted longest, is the result. ``terrain`` (None: the
-    plane z = 0) is where the feedforward's contact forces push.
+    the clip to its end, else the one that lasted longest, is the result. In residual mode these
+    searches offer help, and with ``settings.unaided_first`` one search without help (seed
+    ``seed``) comes before them. ``terrain`` (None: the plane z = 0) is where the feedforward's
+    contact forces push.
     """
     if tracking.actuators != "position":
         raise ParameterError("the sampler drives position servos: build the model with actuators='position'")
@@ -284,20 +292,24 @@ def run_sampler(
     mujoco.mj_getState(model, start, state, _STATE)
     first = _Node(state, 0.0, False, None, state[None], np.zeros((1, model.nu)))
     datas = [mujoco.MjData(model) for _ in range(settings.threads)]
+    searches = [(restart, bool(residual.size)) for restart in range(settings.restarts + 1)]
+    if residual.size and settings.unaided_first:
+        searches.insert(0, (0, False))
     rollouts = diverged = 0
     best = None
     with rollout.Rollout(nthread=settings.threads) as pool, _unstable_warnings_silenced():
-        for restart in range(settings.restarts + 1):
-            end, simulated, unsound = _search(plan, pool, datas, first, np.random.default_rng(seed + restart), progress, stop_at_fall)
+        for restart, helped in searches:
+            rng = np.random.default_rng(seed + restart)
+            end, simulated, unsound = _search(plan, pool, datas, first, rng, helped, progress, stop_at_fall)
             rollouts, diverged = rollouts + simulated, diverged + unsound
             recording, fall = _record(tracking, reference, detector, end, stop_at_fall)
             lasted = recording.num_frames if fall is None else fall.frame
             if best is None or lasted > best[0]:
-                best = (lasted, recording, fall, restart)
+                best = (lasted, recording, fall, restart, helped)
             if fall is None:
                 break
-    _, recording, fall, restart = best
-    return recording, fall, SamplerStats(rollouts, diverged, restart)
+    _, recording, fall, restart, helped = best
+    return recording, fall, SamplerStats(rollouts, diverged, restart, helped)
 
 
 @dataclass(frozen=True, eq=False)
@@ -317,8 +329,9 @@ class _Plan:
 
 
 def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: np.random.Generator,
-            progress: Progress | None, stop_at_fall: bool) -> tuple[_Node, int, int]:
-    """One window-by-window search from ``first``; returns the best path's last node, the rollouts simulated and how many diverged."""
+            helped: bool, progress: Progress | None, stop_at_fall: bool) -> tuple[_Node, int, int]:
+    """One window-by-window search from ``first``, offering help if ``helped``; returns the best
+    path's last node, the rollouts simulated and how many diverged."""
     settings, model, evaluator = plan.settings, plan.tracking.model, plan.evaluator
     steps = plan.tracking.frame_steps
     last_frame = plan.reference.num_frames - 1
@@ -329,7 +342,7 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         frame2 = min(frame1 + plan.lookahead, last_frame)
         count = (frame2 - frame0) * steps
         parents = [beam[i % len(beam)] for i in range(settings.samples)]
-        controls = _controls(plan, rng, len(beam), frame0 * steps, (frame1 - frame0) * steps, count)
+        controls = _controls(plan, rng, helped, len(beam), frame0 * steps, (frame1 - frame0) * steps, count)
         states, _ = pool.rollout(
             model, datas, np.array([p.state for p in parents]), controls,
             initial_warmstart=np.zeros((settings.samples, model.nv)),
@@ -374,7 +387,8 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
     return beam[0], rollouts, diverged
 
 
-def _controls(plan: _Plan, rng: np.random.Generator, survivors: int, start: int, window: int, count: int) -> np.ndarray:
+def _controls(plan: _Plan, rng: np.random.Generator, helped: bool, survivors: int, start: int, window: int,
+              count: int) -> np.ndarray:
     """Shape (samples, count, nu): the rollouts' controls over ``count`` steps from step ``start``.
 
     The nominal, plus each rollout's offsets held over the first ``window`` steps; rollouts
@@ -386,12 +400,13 @@ def _controls(plan: _Plan, rng: np.random.Generator, survivors: int, start: int,
     controls = np.repeat(plan.nominal[start : start + count][None], samples, axis=0)
     residual = plan.tracking.residual_actuators
     if residual.size:
-        # Half the rollouts get help: the least help, through their look-ahead too, with offsets on
-        # it in the window. The others get none, so a motion the body can do unaided costs none.
-        helped = rng.integers(0, 2, samples).astype(bool)
-        helped[:survivors] = False
-        offsets[np.ix_(~helped, residual)] = 0.0
-        for sample in np.flatnonzero(helped):
+        # Offering help, half the rollouts get it: the least help, through their look-ahead too,
+        # with offsets on it in the window. The others get none, so a motion the body can do
+        # unaided costs none.
+        given = rng.integers(0, 2, samples).astype(bool) if helped else np.zeros(samples, dtype=bool)
+        given[:survivors] = False
+        offsets[np.ix_(~given, residual)] = 0.0
+        for sample in np.flatnonzero(given):
             controls[sample, :, residual] += plan.least_help[start : start + count].T
     controls[:, :window] += offsets[:, None, :]
     return controls

@@ -7,8 +7,8 @@ default, ``sampling``, searches PD-target offsets window by window in batched ro
 whose verdict on a walk means something. The fast ones, the ``qp`` (task-space QP with contact
 forces, ``qp``) and the ``servo`` (inverse dynamics through the soft contacts, ``servo``), run
 faster than real time but fall on most walks (docs/tracking.md). ``residual=True`` lets a root
-wrench help and reports how much help the motion needed: the help the sampler's search chose to
-take (it prices help).
+wrench help and reports how much help the motion needed: none when a search without help keeps the
+body up, else the help the sampler's search chose to take (it prices help).
 """
 
 from __future__ import annotations
@@ -123,7 +123,10 @@ def track(
         "welded_joints": list(tracking.welded),
         "fall": None if fall is None else {"frame": fall.frame, "time_s": fall.time, "reason": fall.reason, "detail": fall.detail},
         "real_time_factor": sim_seconds / (simulated - built) if simulated > built else float("inf"),
-        "sampler": None if controller != "sampling" else {"rollouts": search.rollouts, "diverged_rollouts": search.diverged, "restart": search.restart},
+        "sampler": None if controller != "sampling" else {
+            "rollouts": search.rollouts, "diverged_rollouts": search.diverged, "restart": search.restart,
+            "helped": search.helped,
+        },
         "seconds": {"setup": built - started, "simulation": simulated - built, "metrics": time.perf_counter() - simulated},
     }
     return TrackResult(simulated_motion(recording.qpos, tracking, motion), metrics, fall, series, meta)
