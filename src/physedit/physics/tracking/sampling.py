@@ -25,8 +25,8 @@ With the root residual motors (residual mode) the help is searched too: in each 
 rollouts apply the reference's least help (the root residual of its inverse dynamics, through the
 look-ahead too) plus Gaussian offsets (``residual_sigma``), the others none, and the cost adds
 ``residual_price`` times the window's mean help, so the search takes help where the paths without
-it fall or stray. Before these searches one without help runs (``unaided_first``); when it keeps
-the body up to the end, that is the result, and the motion needed no help.
+it fall or stray. Before these searches the same searches without help run (``unaided_first``);
+when one keeps the body up to the end, that is the result, and the motion needed no help.
 
 Rollouts run in ``threads`` threads (``mujoco.rollout``); offsets come from ``numpy.random`` with
 the run's seed, and every rollout starts from a zero warm start, so a seed gives one result.
@@ -99,8 +99,8 @@ class SamplerSettings:
             offsets, as a share of body weight for the forces (of body weight x height for the moments).
         residual_price: Cost of the help a window applies (its mean force in body weights plus its
             mean moment in body weights x height), in the cost's metres of joint distance.
-        unaided_first: Residual mode: search without help first, and with help (and its restarts)
-            only when that search falls, so a motion the body can perform alone is charged none.
+        unaided_first: Residual mode: search without help first (with its restarts), and with help
+            only when every such search falls, so a motion the body can perform alone is charged none.
     """
 
     samples: int = 128
@@ -264,8 +264,8 @@ def run_sampler(
     A search that falls starts again from the first frame with the next seed, up to
     ``settings.restarts`` times (seeds ``seed``, ``seed + 1``, ...); the first search that tracks
     the clip to its end, else the one that lasted longest, is the result. In residual mode these
-    searches offer help, and with ``settings.unaided_first`` one search without help (seed
-    ``seed``) comes before them. ``terrain`` (None: the plane z = 0) is where the feedforward's
+    searches offer help, and with ``settings.unaided_first`` the same searches without help come
+    before them. ``terrain`` (None: the plane z = 0) is where the feedforward's
     contact forces push.
     """
     if tracking.actuators != "position":
@@ -292,9 +292,10 @@ def run_sampler(
     mujoco.mj_getState(model, start, state, _STATE)
     first = _Node(state, 0.0, False, None, state[None], np.zeros((1, model.nu)))
     datas = [mujoco.MjData(model) for _ in range(settings.threads)]
-    searches = [(restart, bool(residual.size)) for restart in range(settings.restarts + 1)]
+    restarts = range(settings.restarts + 1)
+    searches = [(restart, bool(residual.size)) for restart in restarts]
     if residual.size and settings.unaided_first:
-        searches.insert(0, (0, False))
+        searches = [(restart, False) for restart in restarts] + searches
     rollouts = diverged = 0
     best = None
     with rollout.Rollout(nthread=settings.threads) as pool, _unstable_warnings_silenced():
