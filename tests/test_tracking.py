@@ -108,9 +108,17 @@ def test_reference_walking_into_the_ground_fails_at_half_a_metre(controller):
 def test_residual_mode_holds_a_hovering_body_with_its_weight():
     motion = shifted(standing()[:120], [0.0, 0.0, 1.0])
     # The search needs its look-ahead to see that a window without help ends in a fall.
-    result = track(motion, residual=True, sampler=SamplerSettings(samples=16, beam=2))
-    # The search without help falls at once; a search with help holds the body.
+    settings = SamplerSettings(samples=16, beam=2)
+    result = track(motion, residual=True, sampler=settings)
+    # The searches without help fall at once; a search with help holds the body.
     assert result.fall is None and result.meta["sampler"]["helped"] is True
+    # They are the unaided mode's searches, its restarts included (all three fall at 0.25 s), then
+    # the searches with help as when help is offered from the start.
+    alone = track(motion, sampler=settings)
+    offered = track(motion, residual=True, sampler=replace(settings, unaided_first=False))
+    assert alone.fall is not None and alone.meta["sampler"]["restart"] == 0
+    searched = result.meta["sampler"]["rollouts"]
+    assert searched == alone.meta["sampler"]["rollouts"] + offered.meta["sampler"]["rollouts"]
     help_ = result.series["residual_force_pct_bw"]
     # Frame 0 records no control, and the last window (frames 108-119 of windows of 12), with no
     # look-ahead left, has no fall to stave off: it takes no help.
