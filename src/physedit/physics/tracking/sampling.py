@@ -137,7 +137,7 @@ class SamplerStats:
         rollouts: Rollouts simulated.
         diverged: Rollouts whose integration diverged (MuJoCo's "simulation is unstable" warning).
         restart: Which search gave the result (0: the first, with the run's seed; k: seed + k).
-        helped: Whether that search offered help (residual mode; False for its unaided first search).
+        helped: Whether that search offered help (residual mode; False for the searches without help).
     """
 
     rollouts: int
@@ -280,7 +280,10 @@ def run_sampler(
     help_scale = 1.0 / (weight * np.array([1.0, 1.0, 1.0] + [tracking.humanoid.height] * 3))
     if residual.size:
         spread[residual] = settings.residual_sigma / help_scale
-    least_help = reference.frame_values(root_residual(dynamics, reference.frame_replay.qpos[:, :7]))
+    if residual.size:
+        least_help = reference.frame_values(root_residual(dynamics, reference.frame_replay.qpos[:, :7]))
+    else:
+        least_help = np.zeros((reference.num_steps, 6))
     plan = _Plan(
         tracking, reference, settings, _Evaluator(tracking, reference, settings, detector),
         nominal_controls(tracking, reference, dynamics), spread, help_scale, least_help,
@@ -324,7 +327,7 @@ class _Plan:
     nominal: np.ndarray  # (S, nu)
     spread: np.ndarray  # (nu,) standard deviation of each actuator's offsets [rad; N, N m for the residual motors]
     help_scale: np.ndarray  # (6,) 1 / body weight for the residual's forces, 1 / (weight x height) for its moments
-    least_help: np.ndarray  # (S, 6) the reference's root residual (inverse dynamics), as the residual motors apply it
+    least_help: np.ndarray  # (S, 6) the root residual the residual motors apply (zeros without them)
     window: int  # frames
     lookahead: int  # frames
 
@@ -370,9 +373,9 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         rollouts += settings.samples
         diverged += int(np.count_nonzero(~sound_ahead))
         costs = np.array([p.cost for p in parents]) + at_end + ahead
-        residual = plan.tracking.residual_actuators
-        if residual.size:
-            costs += settings.residual_price * _help(controls[:, : window_end + 1, residual], plan.help_scale)
+        if helped:
+            wrenches = controls[:, : window_end + 1, plan.tracking.residual_actuators]
+            costs += settings.residual_price * _help(wrenches, plan.help_scale)
         path_fell = np.array([p.fell for p in parents]) | (at_end >= FALLEN)
         # Paths that have not fallen first: a look-ahead's fall costs FALLEN too, and it is inherited.
         order = np.lexsort((costs, path_fell))[: settings.beam]
