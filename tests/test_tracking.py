@@ -129,9 +129,15 @@ def test_residual_mode_holds_a_hovering_body_with_its_weight():
     assert "residual_force_mean" not in unaided
 
 
-def test_residual_help_of_a_captured_walk_is_the_least_the_check_finds_plus_the_searchs():
+@functools.cache
+def captured_walk_start():  # noqa: ANN201
+    """The floor the bundled walk was captured on (from the whole clip) and the walk's first second."""
     whole = bundled("02_01-walk.bvh")
-    floor, motion = captured_terrain(whole), whole[:120]
+    return captured_terrain(whole), whole[:120]
+
+
+def test_residual_help_of_a_captured_walk_is_the_least_the_check_finds_plus_the_searchs():
+    floor, motion = captured_walk_start()
     # Without sampled offsets the residual motors apply the inverse dynamics' residual: the check's.
     # (Help is offered from the first search on: unaided first, this walk would need none.)
     offered = replace(QUICK, unaided_first=False)
@@ -148,8 +154,7 @@ def test_residual_help_of_a_captured_walk_is_the_least_the_check_finds_plus_the_
 
 
 def test_residual_mode_charges_no_help_for_a_walk_the_body_can_do_alone():
-    whole = bundled("02_01-walk.bvh")
-    floor, motion = captured_terrain(whole), whole[:120]
+    floor, motion = captured_walk_start()
     settings = SamplerSettings(samples=16, beam=2)
     result = track(motion, floor, residual=True, sampler=settings)
     # Its search without help keeps the body up, so that is the result: no help taken.
