@@ -19,10 +19,11 @@ from physedit.contacts import (
     step_footprints,
     transplant,
 )
-from physedit.contacts.footpoints import HEEL_EXTENSION
+from physedit.contacts.footpoints import FOOT_BREADTH_RATIO, HEEL_EXTENSION
 from physedit.contacts.footprints import (
     EVEN_TOLERANCE_M,
     MAX_SHIFT_M,
+    MAX_SIDE_SHIFT_M,
     MAX_STEP_RISE_M,
     SOLE_MARGIN_M,
     placed,
@@ -158,12 +159,16 @@ def test_a_foot_across_a_riser_is_moved_onto_one_tread(walk, contacts):
         back = HEEL_EXTENSION * length + SOLE_MARGIN_M
         return np.array([heel - back * heading, toe + SOLE_MARGIN_M * heading]), heading
 
-    def sole(footprint, shift=0.0):
-        """Unevenness under the footprint's sole line, shifted along the foot."""
+    def sole(footprint, shift=0.0, breadth=True):
+        """Unevenness under the footprint's sole (its middle line alone: not ``breadth``), shifted along the foot."""
         ends, heading = sole_line(footprint)
-        return unevenness(stairs, ends[:1] + shift * heading, ends[1:] + shift * heading)[0]
+        length = np.linalg.norm(ends[1] - ends[0]) - 2 * SOLE_MARGIN_M
+        half_breadth = FOOT_BREADTH_RATIO * length / 2 if breadth else 0.0
+        return unevenness(stairs, ends[:1] + shift * heading, ends[1:] + shift * heading, half_breadth)[0]
 
     across = [i for i, f in enumerate(kept.footprints) if sole(f) > EVEN_TOLERANCE_M]
+    # The stairs' risers run straight across the walk: a shift across the foot evens no sole.
+    assert all(f.side_shift_m == 0.0 for f in moved.footprints)
     assert len(across) >= 3, "the walk should land several feet across a riser"
     for i in across:
         # Kept in place, the foot stands on the higher tread, the back of its heel over the lower one.
@@ -195,6 +200,46 @@ def test_a_foot_across_a_riser_is_moved_onto_one_tread(walk, contacts):
         else:
             assert after.shift_m == 0.0  # no tread within reach holds it: it stays on the higher
     assert fixed >= 2
+
+
+def test_a_foot_half_on_a_ledge_is_moved_across_onto_one_side(walk, contacts):
+    # A 10 cm ledge runs along the walk 3 cm beside the right foot's track: the right soles (9 cm
+    # broad) straddle it, their middle lines stay on the low side. Moved across the foot, each sole
+    # stands wholly on one side, by the smallest shift that does it.
+    placement = place_along_x(walk)
+    right_track = float(np.median(point_positions(placement.apply(walk), ["right_ball"])[:, 0, 1]))
+    ledge = Banked(0.05, right_track + 0.03, width=0.002)
+    kept = transplant(walk, contacts, ledge, place=placement, max_shift_m=0.0, max_rise_m=np.inf)
+    moved = transplant(walk, contacts, ledge, place=placement, max_rise_m=np.inf)
+
+    def sole_heights(footprint, along=0.0, across=0.0):
+        """Terrain heights on a 1 cm grid under the footprint's sole (heel back to toe tip and the
+        margins beyond, its breadth), shifted ``along`` the foot and ``across`` it to the foot's left [m]."""
+        heel = footprint.position(f"{footprint.foot}_heel")[:2]
+        toe = footprint.position(f"{footprint.foot}_toe")[:2]
+        length = np.linalg.norm(toe - heel)
+        heading = (toe - heel) / length
+        left = np.array([-heading[1], heading[0]])
+        half = FOOT_BREADTH_RATIO * (1 + HEEL_EXTENSION) * length / 2
+        u, v = np.meshgrid(np.linspace(-HEEL_EXTENSION * length - SOLE_MARGIN_M, length + SOLE_MARGIN_M, 30), np.linspace(-half, half, 11))
+        grid = heel + (u[..., None] + along) * heading + (v[..., None] + across) * left
+        return ledge.height_at(grid)
+
+    straddling = [i for i, f in enumerate(kept.footprints) if np.ptp(sole_heights(f)) > 0.05]
+    assert len(straddling) >= 3
+    tried = [(a, c) for a in np.arange(-MAX_SHIFT_M, MAX_SHIFT_M + 1e-9, 0.005)
+             for c in np.arange(-MAX_SIDE_SHIFT_M, MAX_SIDE_SHIFT_M + 1e-9, 0.01)]
+    for i, (before, after) in enumerate(zip(kept.footprints, moved.footprints)):
+        if i not in straddling:
+            assert (after.shift_m, after.side_shift_m) == (0.0, 0.0)
+            continue
+        assert np.ptp(sole_heights(after)) <= 2 * EVEN_TOLERANCE_M  # wholly on one side
+        assert 0 < abs(after.side_shift_m) <= MAX_SIDE_SHIFT_M
+        # Every smaller shift leaves it across the ledge's edge.
+        size = np.hypot(after.shift_m, after.side_shift_m)
+        for along, across in tried:
+            if np.hypot(along, across) < size - 1e-9:
+                assert np.ptp(sole_heights(before, along, across)) > EVEN_TOLERANCE_M
 
 
 @pytest.mark.parametrize("name", ["stairs_up", "stairs_down"])

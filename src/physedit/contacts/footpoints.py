@@ -30,6 +30,9 @@ REQUIRED_POINT_NAMES = tuple(f"{foot}_{role}" for foot in FEET for role in ("hee
 #: point's distance to the toe tip: the ankle sits a quarter of an adult foot's length from the back
 #: of the heel. The humanoid's heel box (``physics.feet``) and a footprint's sole line use it.
 HEEL_EXTENSION = 1 / 3
+#: Foot breadth as a fraction of foot length (adult feet: about 0.38-0.40): the humanoid's sole boxes
+#: (``physics.feet``) and a footprint's sole area.
+FOOT_BREADTH_RATIO = 0.38
 
 
 @dataclass(frozen=True)

@@ -10,11 +10,13 @@ a whole stair riser apart when they land on different treads), and no pose meets
 ``onto_terrain`` moves a footprint as one rigid body instead:
 
 1. turned about its centre from the capture ground's normal under it to the terrain's;
-2. where the terrain under the sole line (from the back of the heel, HEEL_EXTENSION of the
-   heel-to-toe length behind the heel point, to the toe tip, SOLE_MARGIN_M longer at both ends) is
-   uneven (its heights stray more than EVEN_TOLERANCE_M from a straight line: a riser or a block
-   edge under the foot), shifted along the foot's heel-to-toe direction by the smallest amount up
-   to ``max_shift_m`` that puts the whole line over even ground (one tread), if there is one;
+2. where the terrain under the sole (from the back of the heel, HEEL_EXTENSION of the heel-to-toe
+   length behind the heel point, to the toe tip, SOLE_MARGIN_M longer at both ends, and
+   FOOT_BREADTH_RATIO of the foot's length wide) is uneven (its heights stray more than
+   EVEN_TOLERANCE_M from a plane: a riser or a block edge under the foot), shifted by the smallest
+   amount, up to ``max_shift_m`` along the foot's heel-to-toe direction and MAX_SIDE_SHIFT_M across
+   it, that puts the whole sole over even ground (one tread, one block); where none does, the
+   smallest that puts its middle line over even ground, if one does;
 3. raised or lowered so every point is at least its clearance (its height above the capture
    ground, at least zero) above the terrain, one of them exactly: a foot that still spans a riser
    stands on the higher tread.
@@ -33,7 +35,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from physedit.contacts.footpoints import HEEL_EXTENSION, point_positions
+from physedit.contacts.footpoints import FOOT_BREADTH_RATIO, HEEL_EXTENSION, point_positions
 from physedit.contacts.ground import Ground
 from physedit.contacts.phases import ContactPhases, Step
 from physedit.contacts.placement import Placement
@@ -51,8 +53,14 @@ EVEN_TOLERANCE_M = 0.01
 #: How far beyond the heel and the toe tip the ground must be even too [m]: a toe tip right at a
 #: riser's edge would poke into it as the foot rolls.
 SOLE_MARGIN_M = 0.02
-#: Spacing of the shifts tried [m] and of the terrain samples along the sole line [m].
+#: Largest shift across the foot [m] that moves a footprint onto even ground: a block's edge under
+#: one side of the sole (along the foot, the shipped rubble's blocks are longer than a shift reaches)
+#: is left behind by up to half the sole's breadth plus a centimetre.
+MAX_SIDE_SHIFT_M = 0.06
+#: Spacing of the shifts tried along [m] and across the foot [m], and of the terrain samples under
+#: the sole [m].
 SHIFT_STEP_M = 0.005
+SIDE_SHIFT_STEP_M = 0.01
 SOLE_SAMPLE_M = 0.02
 #: Largest rise or drop [m] from one footprint to the next that a step is given: a stair's riser
 #: (15-18 cm; building codes allow about 20 cm). The shipped flights have 16 cm risers, their plateau
@@ -81,6 +89,7 @@ class Footprint:
         shift_m: How far it was shifted along the foot to stand on even ground [m] (0 in the clip),
             this footprint's own shift (not what it carries from earlier restepped footprints).
         restepped: Whether it was shifted to keep its step within the largest rise (MAX_STEP_RISE_M).
+        side_shift_m: How far it was shifted across the foot [m], positive to the foot's left.
     """
 
     foot: str
@@ -92,6 +101,7 @@ class Footprint:
     held: dict[str, tuple[int, int]]
     shift_m: float = 0.0
     restepped: bool = False
+    side_shift_m: float = 0.0
 
     def position(self, name: str) -> np.ndarray:
         """Shape (3,), the position of one of its points [m]."""
@@ -240,9 +250,9 @@ def onto_terrain(
             rise = (previous[1], allowed)
         shift, restepped = _shift(points, clearance, terrain, max_shift_m, rise)
         if restepped:
-            carried = carried + shift * _heading(points)
+            carried = carried + _offset(points, shift)
         points = _placed(points, shift, clearance, terrain)
-        moved.append(replace(footprint, positions=points, shift_m=shift, restepped=restepped))
+        moved.append(replace(footprint, positions=points, shift_m=shift[0], side_shift_m=shift[1], restepped=restepped))
         turns.append(turn)
         previous = (_height(footprint.positions), _height(points))
     return tuple(moved), tuple(turns)
@@ -271,13 +281,19 @@ def _lift(points: np.ndarray, clearance: np.ndarray, terrain: Ground) -> np.ndar
     return np.max(ground + clearance - points[..., 2], axis=-1)
 
 
-def _placed(points: np.ndarray, shift: float, clearance: np.ndarray, terrain: Ground) -> np.ndarray:
-    """Shape (P, 3): a footprint at ``points`` (P, 3) moved ``shift`` [m] along the foot and raised
-    (or lowered) onto the terrain at its points' clearances (P,)."""
+def _placed(points: np.ndarray, shift: np.ndarray, clearance: np.ndarray, terrain: Ground) -> np.ndarray:
+    """Shape (P, 3): a footprint at ``points`` (P, 3) shifted by ``shift`` = (along, across the foot)
+    [m] and raised (or lowered) onto the terrain at its points' clearances (P,)."""
     placed = points.copy()
-    placed[:, :2] += shift * _heading(points)
+    placed[:, :2] += _offset(points, shift)
     placed[:, 2] += _lift(placed[None], clearance, terrain)[0]
     return placed
+
+
+def _offset(points: np.ndarray, shifts: np.ndarray) -> np.ndarray:
+    """Shape (..., 2): the horizontal moves of shifts (..., 2) = (along, across) the foot at ``points``."""
+    heading = _heading(points)
+    return shifts[..., :1] * heading + shifts[..., 1:] * np.array([-heading[1], heading[0]])
 
 
 def _shift(
@@ -286,23 +302,25 @@ def _shift(
     terrain: Ground,
     max_shift_m: float,
     rise: tuple[float, float] | None,
-) -> tuple[float, bool]:
-    """The shift along the foot [m] of a footprint at ``points`` (P, 3), and whether it was restepped.
+) -> tuple[np.ndarray, bool]:
+    """The shift (along, across the foot) [m] of a footprint at ``points`` (P, 3), and whether it was
+    restepped.
 
-    The smallest shift within ``max_shift_m`` that puts its sole line over even ground (0 when none
-    does); if ``rise`` = (height before, allowed rise) and that leaves the footprint's height more
-    than the allowed rise from the height before, the smallest shift within MAX_RESTEP_M that puts it
-    on even ground within it (or, where none does, as near it as even ground within reach allows).
+    The smallest shift within ``max_shift_m`` along and MAX_SIDE_SHIFT_M across that puts its sole over
+    even ground (``_first_shift``; 0 when none does); if ``rise`` = (height before,
+    allowed rise) and that leaves the footprint's height more than the allowed rise from the height
+    before, the smallest shift along the foot within MAX_RESTEP_M that puts it on even ground within
+    it (or, where none does, as near it as even ground within reach allows).
     """
-    shift = _first_shift(points, terrain, max_shift_m, None) if max_shift_m > 0 else None
-    shift = 0.0 if shift is None else shift
+    shift = _first_shift(points, clearance, terrain, max_shift_m, MAX_SIDE_SHIFT_M, None) if max_shift_m > 0 else None
+    shift = np.zeros(2) if shift is None else shift
     if rise is None:
         return shift, False
     height = _height(_placed(points, shift, clearance, terrain))
     if _overshoot(np.array([height]), *rise)[0] == 0:
         return shift, False
-    restep = _first_shift(points, terrain, MAX_RESTEP_M, (clearance, *rise))
-    return (shift, False) if restep is None or restep == shift else (restep, True)
+    restep = _first_shift(points, clearance, terrain, MAX_RESTEP_M, 0.0, rise)
+    return (shift, False) if restep is None or np.array_equal(restep, shift) else (restep, True)
 
 
 def _overshoot(heights: np.ndarray, before: float, allowed: float) -> np.ndarray:
@@ -311,33 +329,52 @@ def _overshoot(heights: np.ndarray, before: float, allowed: float) -> np.ndarray
     return np.round(np.maximum(np.abs(heights - before) - allowed, 0.0) / RISE_RESOLUTION_M)
 
 
+def _candidate_shifts(reach_m: float, side_reach_m: float) -> np.ndarray:
+    """Shape (N, 2): the shifts (along, across the foot) tried, smallest first (0 first; of two as
+    large, the one less across, then the one backwards)."""
+    along = np.arange(int(np.floor(reach_m / SHIFT_STEP_M + 1e-9)) + 1) * SHIFT_STEP_M
+    across = np.arange(int(np.floor(side_reach_m / SIDE_SHIFT_STEP_M + 1e-9)) + 1) * SIDE_SHIFT_STEP_M
+    along = np.concatenate([[0.0], np.ravel(np.column_stack([-along[1:], along[1:]]))])
+    across = np.concatenate([[0.0], np.ravel(np.column_stack([across[1:], -across[1:]]))])
+    shifts = np.stack(np.meshgrid(along, across, indexing="xy"), axis=-1).reshape(-1, 2)
+    order = np.lexsort((np.abs(shifts[:, 1]), np.round(np.linalg.norm(shifts, axis=1), 9)))
+    return shifts[order]
+
+
 def _first_shift(
     points: np.ndarray,
+    clearance: np.ndarray,
     terrain: Ground,
     reach_m: float,
-    rise: tuple[np.ndarray, float, float] | None,
-) -> float | None:
-    """The smallest shift along the foot within ``reach_m`` [m] that puts the sole line over even
-    ground, None when none does; with ``rise`` = (clearances, height before, allowed rise), the
-    smallest of those that overshoot the allowed rise from the height before by the least (to
-    RISE_RESOLUTION_M)."""
-    heel, toe, heading = sole_line(points, SOLE_MARGIN_M)
-    steps = int(np.floor(reach_m / SHIFT_STEP_M + 1e-9))
-    magnitudes = np.arange(steps + 1) * SHIFT_STEP_M
-    shifts = np.concatenate([[0.0], np.ravel(np.column_stack([-magnitudes[1:], magnitudes[1:]]))])
-    offsets = shifts[:, None] * heading
-    good = unevenness(terrain, heel + offsets, toe + offsets) <= EVEN_TOLERANCE_M
-    if not good.any():
-        return None
+    side_reach_m: float,
+    rise: tuple[float, float] | None,
+) -> np.ndarray | None:
+    """The smallest shift (along, across the foot) within ``reach_m`` along and ``side_reach_m``
+    across [m] that puts the sole over even ground; where none does, the smallest that puts its
+    middle line over even ground; None when none does. With ``rise`` = (height before, allowed
+    rise), the first of those that overshoot the allowed rise from the height before by the least
+    (to RISE_RESOLUTION_M), the sole's evenness before the middle line's."""
+    shifts = _candidate_shifts(reach_m, side_reach_m)
+    offsets = _offset(points, shifts)
+    back, front, _ = sole_line(points, SOLE_MARGIN_M)
+    half_breadth = FOOT_BREADTH_RATIO * _sole_length(points) / 2
+    # Tiers: 0 the sole even, 1 its middle line even, 2 neither.
+    tier = np.full(len(shifts), 2)
+    tier[unevenness(terrain, back + offsets, front + offsets) <= EVEN_TOLERANCE_M] = 1
+    tier[unevenness(terrain, back + offsets, front + offsets, half_breadth) <= EVEN_TOLERANCE_M] = 0
     if rise is None:
-        return float(shifts[int(np.argmax(good))])
-    clearance, before, allowed = rise
+        best = int(np.argmin(tier))
+        return None if tier[best] == 2 else shifts[best]
+    before, allowed = rise
     placements = np.repeat(points[None], len(shifts), axis=0)
     placements[..., :2] += offsets[:, None, :]
     heights = placements[..., 2].mean(axis=1) + _lift(placements, clearance, terrain)
     overshoot = _overshoot(heights, before, allowed)
-    overshoot = np.where(good & np.isfinite(overshoot), overshoot, np.inf)
-    return float(shifts[int(np.argmin(overshoot))])  # the first (smallest shift) of the least
+    overshoot = np.where((tier < 2) & np.isfinite(overshoot), overshoot, np.inf)
+    if not np.isfinite(overshoot).any():
+        return None
+    least = np.flatnonzero(overshoot == overshoot.min())
+    return shifts[least[int(np.argmin(tier[least]))]]  # the first (smallest shift) of the best tier
 
 
 def sole_line(points: np.ndarray, margin_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -349,10 +386,20 @@ def sole_line(points: np.ndarray, margin_m: float) -> tuple[np.ndarray, np.ndarr
     heel point, and forward to that farthest point; both ends ``margin_m`` [m] beyond.
     """
     heading = _heading(points)
-    length = float(np.max((points[:, :2] - points[0, :2]) @ heading))
+    length = _heel_to_tip(points, heading)
     back = points[0, :2] - heading * (HEEL_EXTENSION * length + margin_m)
     front = points[0, :2] + heading * (length + margin_m)
     return back, front, heading
+
+
+def _heel_to_tip(points: np.ndarray, heading: np.ndarray) -> float:
+    """The heel point's distance [m] to the farthest point along ``heading`` (2,)."""
+    return float(np.max((points[:, :2] - points[0, :2]) @ heading))
+
+
+def _sole_length(points: np.ndarray) -> float:
+    """The humanoid's sole length [m] under a foot's points (P, 3), back of the heel to the tip."""
+    return (1 + HEEL_EXTENSION) * _heel_to_tip(points, _heading(points))
 
 
 def _heading(points: np.ndarray) -> np.ndarray:
@@ -362,25 +409,41 @@ def _heading(points: np.ndarray) -> np.ndarray:
     return far / max(float(np.linalg.norm(far)), 1e-12)
 
 
-def unevenness(terrain: Ground, start: np.ndarray, end: np.ndarray) -> np.ndarray:
-    """How far the terrain under sole lines strays from a straight line [m].
+def unevenness(terrain: Ground, start: np.ndarray, end: np.ndarray, half_breadth: float = 0.0) -> np.ndarray:
+    """How far the terrain under soles strays from a plane [m].
 
     Args:
         terrain: The terrain (height_at; ``outside="nan"`` is passed).
-        start: Shape (N, 2), the lines' heel ends [m].
+        start: Shape (N, 2), the soles' middle lines' heel ends [m].
         end: Shape (N, 2), their toe ends [m].
+        half_breadth: Half the soles' breadth [m]: the terrain is sampled on lines parallel to the
+            middle line, SOLE_SAMPLE_M or less apart, out to both edges; 0 for the middle line alone.
 
     Returns:
-        Shape (N,), the largest distance of the sampled heights from their least-squares line;
-        inf where a sample is off the terrain.
+        Shape (N,), the largest distance of the sampled heights from their least-squares plane (line,
+        for the middle line alone); inf where a sample is off the terrain.
     """
     length = float(np.max(np.linalg.norm(end - start, axis=-1), initial=0.0))
     samples = max(3, int(np.ceil(length / SOLE_SAMPLE_M)) + 1)
     s = np.linspace(0.0, 1.0, samples)
-    line = start[:, None] + s[None, :, None] * (end - start)[:, None]  # (N, S, 2)
-    heights = np.asarray(terrain.height_at(line, outside="nan"), dtype=float)
-    centred = s - s.mean()
-    slope = (heights - heights.mean(axis=1, keepdims=True)) @ centred / (centred @ centred)
-    fitted = heights.mean(axis=1, keepdims=True) + slope[:, None] * centred
-    spread = np.abs(heights - fitted).max(axis=1)
+    direction = (end - start) / np.maximum(np.linalg.norm(end - start, axis=-1, keepdims=True), 1e-12)
+    lines = max(3, int(np.ceil(2 * half_breadth / SOLE_SAMPLE_M)) + 1) if half_breadth > 0 else 1
+    across = np.linspace(-half_breadth, half_breadth, lines)
+    sides = across[None, :, None] * np.stack([-direction[:, 1], direction[:, 0]], axis=-1)[:, None]  # (N, L, 2)
+    grid = start[:, None, None] + s[None, None, :, None] * (end - start)[:, None, None] + sides[:, :, None]
+    heights = np.asarray(terrain.height_at(grid, outside="nan"), dtype=float)  # (N, L, S)
+    along_centred = s - s.mean()
+    across_centred = across - across.mean()
+    mean = heights.mean(axis=(1, 2), keepdims=True)
+    fitted = mean + _slope(heights - mean, along_centred, -1)[:, None, None] * along_centred
+    if half_breadth > 0:
+        fitted = fitted + _slope(heights - mean, across_centred, -2)[:, None, None] * across_centred[:, None]
+    spread = np.abs(heights - fitted).max(axis=(1, 2))
     return np.where(np.isfinite(spread), spread, np.inf)
+
+
+def _slope(heights: np.ndarray, centred: np.ndarray, axis: int) -> np.ndarray:
+    """Shape (N,): the least-squares slope of heights (N, L, S) along ``axis`` over the centred
+    coordinates there (separable: the grid's two axes are orthogonal and centred)."""
+    moved = np.moveaxis(heights, axis, -1)
+    return (moved @ centred).mean(axis=-1) / (centred @ centred)

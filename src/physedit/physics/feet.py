@@ -17,11 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from physedit.contacts.footpoints import HEEL_EXTENSION, rest_sole
+from physedit.contacts.footpoints import FOOT_BREADTH_RATIO, HEEL_EXTENSION, rest_sole
 from physedit.physics.segmentation import Limb, Segmentation
 
-#: Foot breadth as a fraction of foot length (adult feet: about 0.38-0.40).
-FOOT_BREADTH_RATIO = 0.38
 #: Thinnest box allowed [m], so a foot whose ankle lies near the sole still has volume.
 MIN_BOX_HEIGHT = 0.02
 

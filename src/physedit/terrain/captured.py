@@ -42,13 +42,13 @@ from scipy.ndimage import minimum_filter
 from scipy.spatial import ConvexHull, QhullError
 
 from physedit.contacts import detect_contacts, point_positions, step_footprints
+from physedit.contacts.footpoints import FOOT_BREADTH_RATIO
 from physedit.contacts.footprints import Footprint, sole_line
 from physedit.contacts.ground import FLOOR_MAX_GRADE, FLOOR_TOLERANCE_M, FootprintGround
 from physedit.contacts.phases import ContactPhases
 from physedit.errors import ParameterError, PhyseditWarning
 from physedit.motion import forward_kinematics
 from physedit.motion.motion import Motion
-from physedit.physics.feet import FOOT_BREADTH_RATIO
 from physedit.terrain.geometry import grid_mesh, rectilinear_mesh
 from physedit.terrain.terrain import Terrain
 
