@@ -163,12 +163,10 @@ def test_a_foot_across_a_riser_is_moved_onto_one_tread(walk, contacts):
         """Unevenness under the footprint's sole (its middle line alone: not ``breadth``), shifted along the foot."""
         ends, heading = sole_line(footprint)
         length = np.linalg.norm(ends[1] - ends[0]) - 2 * SOLE_MARGIN_M
-        half_breadth = FOOT_BREADTH_RATIO * length / 2 if breadth else 0.0
+        half_breadth = FOOT_BREADTH_RATIO * length / 2 + SOLE_MARGIN_M if breadth else 0.0
         return unevenness(stairs, ends[:1] + shift * heading, ends[1:] + shift * heading, half_breadth)[0]
 
     across = [i for i, f in enumerate(kept.footprints) if sole(f) > EVEN_TOLERANCE_M]
-    # The stairs' risers run straight across the walk: a shift across the foot evens no sole.
-    assert all(f.side_shift_m == 0.0 for f in moved.footprints)
     assert len(across) >= 3, "the walk should land several feet across a riser"
     for i in across:
         # Kept in place, the foot stands on the higher tread, the back of its heel over the lower one.
@@ -182,15 +180,20 @@ def test_a_foot_across_a_riser_is_moved_onto_one_tread(walk, contacts):
         heading = before.positions[-1, :2] - before.positions[0, :2]
         heading /= np.linalg.norm(heading)
         step = after.positions[:, :2].mean(axis=0) - before.positions[:, :2].mean(axis=0)
-        np.testing.assert_allclose(step, after.shift_m * heading, atol=1e-9)  # along the foot
+        left = np.array([-heading[1], heading[0]])
+        np.testing.assert_allclose(step, after.shift_m * heading + after.side_shift_m * left, atol=1e-9)
         tried = np.arange(-MAX_SHIFT_M, MAX_SHIFT_M + 1e-9, 0.005)
         possible = [t for t in tried if sole(before, t) <= EVEN_TOLERANCE_M]
         if i not in across:
-            assert after.shift_m == 0.0
+            assert (after.shift_m, after.side_shift_m) == (0.0, 0.0)
         elif possible:
-            # Onto one tread, by the smallest shift that gets it there.
+            # Onto one tread, by the smallest shift that gets it there: along the foot (the risers
+            # run straight across the walk), or as far along and a little across.
             assert sole(after) <= EVEN_TOLERANCE_M
-            assert abs(after.shift_m) == pytest.approx(min(abs(t) for t in possible), abs=1e-9)
+            smallest = min(abs(t) for t in possible)
+            assert abs(after.shift_m) == pytest.approx(smallest, abs=1e-9) or (
+                abs(after.shift_m) < smallest and np.hypot(after.shift_m, after.side_shift_m) < smallest
+            )
             # Standing on the tread at its clearance, not hovering over it.
             clearance = np.maximum(in_clip[i].positions[:, 2], 0.0)
             assert np.min(stairs.vertical_distance(after.positions) - clearance) == pytest.approx(
@@ -198,7 +201,7 @@ def test_a_foot_across_a_riser_is_moved_onto_one_tread(walk, contacts):
             )
             fixed += 1
         else:
-            assert after.shift_m == 0.0  # no tread within reach holds it: it stays on the higher
+            assert (after.shift_m, after.side_shift_m) == (0.0, 0.0)  # no tread within reach holds it: it stays on the higher
     assert fixed >= 2
 
 
@@ -213,15 +216,15 @@ def test_a_foot_half_on_a_ledge_is_moved_across_onto_one_side(walk, contacts):
     moved = transplant(walk, contacts, ledge, place=placement, max_rise_m=np.inf)
 
     def sole_heights(footprint, along=0.0, across=0.0):
-        """Terrain heights on a 1 cm grid under the footprint's sole (heel back to toe tip and the
-        margins beyond, its breadth), shifted ``along`` the foot and ``across`` it to the foot's left [m]."""
+        """Terrain heights on a 1 cm grid under the footprint's sole (heel back to toe tip, its
+        breadth, and the margins beyond), shifted ``along`` the foot and ``across`` it to the foot's left [m]."""
         heel = footprint.position(f"{footprint.foot}_heel")[:2]
         toe = footprint.position(f"{footprint.foot}_toe")[:2]
         length = np.linalg.norm(toe - heel)
         heading = (toe - heel) / length
         left = np.array([-heading[1], heading[0]])
-        half = FOOT_BREADTH_RATIO * (1 + HEEL_EXTENSION) * length / 2
-        u, v = np.meshgrid(np.linspace(-HEEL_EXTENSION * length - SOLE_MARGIN_M, length + SOLE_MARGIN_M, 30), np.linspace(-half, half, 11))
+        half = FOOT_BREADTH_RATIO * (1 + HEEL_EXTENSION) * length / 2 + SOLE_MARGIN_M
+        u, v = np.meshgrid(np.linspace(-HEEL_EXTENSION * length - SOLE_MARGIN_M, length + SOLE_MARGIN_M, 30), np.linspace(-half, half, 15))
         grid = heel + (u[..., None] + along) * heading + (v[..., None] + across) * left
         return ledge.height_at(grid)
 

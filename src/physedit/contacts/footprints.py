@@ -11,8 +11,8 @@ a whole stair riser apart when they land on different treads), and no pose meets
 
 1. turned about its centre from the capture ground's normal under it to the terrain's;
 2. where the terrain under the sole (from the back of the heel, HEEL_EXTENSION of the heel-to-toe
-   length behind the heel point, to the toe tip, SOLE_MARGIN_M longer at both ends, and
-   FOOT_BREADTH_RATIO of the foot's length wide) is uneven (its heights stray more than
+   length behind the heel point, to the toe tip, and FOOT_BREADTH_RATIO of the foot's length wide,
+   SOLE_MARGIN_M larger on every side) is uneven (its heights stray more than
    EVEN_TOLERANCE_M from a plane: a riser or a block edge under the foot), shifted by the smallest
    amount, up to ``max_shift_m`` along the foot's heel-to-toe direction and MAX_SIDE_SHIFT_M across
    it, that puts the whole sole over even ground (one tread, one block); where none does, the
@@ -50,13 +50,15 @@ MAX_SHIFT_M = 0.15
 #: Terrain heights under a sole line within this distance [m] of a straight line count as even
 #: (bumps and slopes bend less than 3 mm under a foot; a riser or a block edge is a step of cm).
 EVEN_TOLERANCE_M = 0.01
-#: How far beyond the heel and the toe tip the ground must be even too [m]: a toe tip right at a
-#: riser's edge would poke into it as the foot rolls.
+#: How far beyond the heel, the toe tip and the sole's sides the ground must be even too [m]: a toe
+#: tip right at a riser's edge would poke into it as the foot rolls, and a simulated foot a little
+#: off its reference would scrape a block's wall right beside the sole.
 SOLE_MARGIN_M = 0.02
 #: Largest shift across the foot [m] that moves a footprint onto even ground: a block's edge under
 #: one side of the sole (along the foot, the shipped rubble's blocks are longer than a shift reaches)
-#: is left behind by up to half the sole's breadth plus a centimetre.
-MAX_SIDE_SHIFT_M = 0.06
+#: is left behind by up to half the sole's breadth (4-5 cm for the CMU feet), the margin and a
+#: centimetre.
+MAX_SIDE_SHIFT_M = 0.08
 #: Spacing of the shifts tried along [m] and across the foot [m], and of the terrain samples under
 #: the sole [m].
 SHIFT_STEP_M = 0.005
@@ -357,7 +359,7 @@ def _first_shift(
     shifts = _candidate_shifts(reach_m, side_reach_m)
     offsets = _offset(points, shifts)
     back, front, _ = sole_line(points, SOLE_MARGIN_M)
-    half_breadth = FOOT_BREADTH_RATIO * _sole_length(points) / 2
+    half_breadth = FOOT_BREADTH_RATIO * _sole_length(points) / 2 + SOLE_MARGIN_M
     # Tiers: 0 the sole even, 1 its middle line even, 2 neither.
     tier = np.full(len(shifts), 2)
     tier[unevenness(terrain, back + offsets, front + offsets) <= EVEN_TOLERANCE_M] = 1
