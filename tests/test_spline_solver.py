@@ -180,6 +180,20 @@ def test_swing_foot_clears_a_ridge_it_would_clip(clips):
     assert result.report.details["clearance_rounds"] >= 1
 
 
+def test_a_point_a_clearance_round_leaves_below_the_terrain_is_lifted_further(clips):
+    # Without the exact per-frame IK pass the B-spline levels meet a clearance target only roughly,
+    # and a swing toe over an 8 cm ridge stays millimetres inside it after its round: its target
+    # is raised by what it lacks until it is clear (before, it counted as constrained and stayed,
+    # 6 mm deep).
+    from physedit.terrain import step
+
+    ridge = step(height=0.08, length=0.5)
+    result = edit(clips["02_01-walk"], ridge, final_ik=False)
+    assert evaluate_result(result, ridge).penetration_max_mm <= 1.0
+    assert result.report.details["clearance_rounds"] >= 2
+    assert not result.report.messages
+
+
 def test_a_swing_foot_is_lifted_along_a_smooth_envelope(clips):
     # The clip placed over a 4 cm ridge, before editing: its swing feet pass through the ridge.
     # The clearance targets lift a free foot at least as much as every frame needs, and the lift

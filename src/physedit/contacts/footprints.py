@@ -356,10 +356,12 @@ def _first_shift(
     middle line over even ground; None when none does. With ``rise`` = (height before, allowed
     rise), the first of those that overshoot the allowed rise from the height before by the least
     (to RISE_RESOLUTION_M), the sole's evenness before the middle line's."""
-    shifts = _candidate_shifts(reach_m, side_reach_m)
-    offsets = _offset(points, shifts)
     back, front, _ = sole_line(points, SOLE_MARGIN_M)
     half_breadth = FOOT_BREADTH_RATIO * _sole_length(points) / 2 + SOLE_MARGIN_M
+    if rise is None and unevenness(terrain, back[None], front[None], half_breadth)[0] <= EVEN_TOLERANCE_M:
+        return np.zeros(2)  # most footprints stand on even ground where they are: no search
+    shifts = _candidate_shifts(reach_m, side_reach_m)
+    offsets = _offset(points, shifts)
     # Tiers: 0 the sole even, 1 its middle line even, 2 neither.
     tier = np.full(len(shifts), 2)
     tier[unevenness(terrain, back + offsets, front + offsets) <= EVEN_TOLERANCE_M] = 1

@@ -22,7 +22,7 @@ clears an edge in an arc rather than tracing the edge's profile.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -187,21 +187,24 @@ def solve(motion: Motion, terrain, problem: EditProblem, **options: object) -> E
     rounds = 0
     while True:
         added = _clearance_samples(poses, terrain, problem, samples, opts, motion.fps)
-        if len(added) == 0:
+        # A point that a round lifted but left below the terrain is lifted further: its target rises
+        # by what it lacks (it counts as constrained, so no new target is made for it).
+        short = _shortfall(poses, terrain, problem, clearance, opts)
+        if len(added) == 0 and not short.any():
             break
         if rounds == opts.max_clearance_rounds:
             messages.append(
-                f"{len(added)} foot-point samples still below the terrain after {rounds} clearance rounds"
+                f"{len(added) + np.count_nonzero(short)} foot-point samples still below the terrain after {rounds} clearance rounds"
             )
             break
-        clearance = clearance.concatenate(added)
+        raised = replace(clearance, targets=clearance.targets + short[:, None] * np.array([0.0, 0.0, 1.0]))
+        clearance = raised.concatenate(added)
         samples = problem.samples.concatenate(clearance)
-        # Only constraints near the new ones can change: a level's change reaches two knot spans from
-        # its data, and everything further away is met already (its IK displacement is zero).
+        # Only constraints near the new or raised ones can change: a level's change reaches two knot
+        # spans from its data, and everything further away is met already (its IK displacement is zero).
         reach = 4 * refine[0] + opts.clearance_pad_frames
-        near = (
-            np.abs(samples.frames[:, None] - np.unique(added.frames)[None, :]).min(axis=1) <= reach
-        )
+        changed = np.unique(np.concatenate([added.frames, raised.frames[short > 0]]))
+        near = np.abs(samples.frames[:, None] - changed[None, :]).min(axis=1) <= reach
         edited, _, used = _hierarchy(
             edited, samples.select(near), frame_ik, refine, bases, opts, history
         )
@@ -514,6 +517,17 @@ def _clearance_samples(
         np.full((len(frames), 4), np.nan),
         first + np.arange(len(frames)),
     )
+
+
+def _shortfall(poses: WorldPoses, terrain, problem: EditProblem, clearance: ConstraintSamples, opts: SplineOptions) -> np.ndarray:  # noqa: ANN001
+    """Shape (len(clearance),): how far each clearance sample's point, where it is still below the
+    terrain at its frame, lies under ``opts.clearance_m`` above it [m] (0 where it is not below)."""
+    if len(clearance) == 0:
+        return np.zeros(0)
+    names = problem.foot_points.names
+    height = terrain.vertical_distance(problem.foot_points.positions(poses))  # (T, P), positive above
+    at = height[clearance.frames, [names.index(name) for name in clearance.names]]
+    return np.where(at < -opts.penetration_tolerance_m, opts.clearance_m - at, 0.0)
 
 
 def _heel_back_lift(poses: WorldPoses, terrain, heel_backs, feet, opts: SplineOptions) -> np.ndarray:  # noqa: ANN001
