@@ -12,8 +12,8 @@ a whole stair riser apart when they land on different treads), and no pose meets
 1. turned about its centre from the capture ground's normal under it to the terrain's;
 2. where the terrain under the sole (from the back of the heel, HEEL_EXTENSION of the heel-to-toe
    length behind the heel point, to the toe tip, and FOOT_BREADTH_RATIO of the foot's length wide,
-   SOLE_MARGIN_M larger on every side) is uneven (its heights stray more than
-   EVEN_TOLERANCE_M from a plane: a riser or a block edge under the foot), shifted by the smallest
+   SOLE_MARGIN_M larger on every side) is uneven (its heights stray more than EVEN_TOLERANCE_M
+   from a plane: a riser or a block edge under the foot), shifted by the smallest
    amount, up to ``max_shift_m`` along the foot's heel-to-toe direction and MAX_SIDE_SHIFT_M across
    it, that puts the whole sole over even ground (one tread, one block); where none does, the
    smallest that puts its middle line over even ground, if one does;
@@ -47,8 +47,9 @@ from physedit.motion.motion import Motion
 #: (a CMU foot's 18-21 cm from heel point to toe tip, a third of that behind the heel point and the
 #: margins make 28-32 cm), so that a single riser anywhere under the foot can be left behind.
 MAX_SHIFT_M = 0.15
-#: Terrain heights under a sole line within this distance [m] of a straight line count as even
-#: (bumps and slopes bend less than 3 mm under a foot; a riser or a block edge is a step of cm).
+#: Terrain heights under a sole within this distance [m] of a plane (under its middle line, of a
+#: straight line) count as even (bumps and slopes bend less than 3 mm under a foot; a riser or a
+#: block edge is a step of cm).
 EVEN_TOLERANCE_M = 0.01
 #: How far beyond the heel, the toe tip and the sole's sides the ground must be even too [m]: a toe
 #: tip right at a riser's edge would poke into it as the foot rolls, and a simulated foot a little
