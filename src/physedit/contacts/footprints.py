@@ -358,7 +358,7 @@ def _first_shift(
     rise), the first of those that overshoot the allowed rise from the height before by the least
     (to RISE_RESOLUTION_M), the sole's evenness before the middle line's."""
     back, front, _ = sole_line(points, SOLE_MARGIN_M)
-    half_breadth = FOOT_BREADTH_RATIO * _sole_length(points) / 2 + SOLE_MARGIN_M
+    half_breadth = sole_half_breadth(points, SOLE_MARGIN_M)
     if rise is None and unevenness(terrain, back[None], front[None], half_breadth)[0] <= EVEN_TOLERANCE_M:
         return np.zeros(2)  # most footprints stand on even ground where they are: no search
     shifts = _candidate_shifts(reach_m, side_reach_m)
@@ -402,9 +402,11 @@ def _heel_to_tip(points: np.ndarray, heading: np.ndarray) -> float:
     return float(np.max((points[:, :2] - points[0, :2]) @ heading))
 
 
-def _sole_length(points: np.ndarray) -> float:
-    """The humanoid's sole length [m] under a foot's points (P, 3), back of the heel to the tip."""
-    return (1 + HEEL_EXTENSION) * _heel_to_tip(points, _heading(points))
+def sole_half_breadth(points: np.ndarray, margin_m: float) -> float:
+    """Half the breadth [m] of the humanoid's sole (``physics.feet``) under a foot's points (P, 3),
+    the heel first: FOOT_BREADTH_RATIO of its length (back of the heel to the tip, ``sole_line``),
+    ``margin_m`` [m] wider on each side."""
+    return FOOT_BREADTH_RATIO * (1 + HEEL_EXTENSION) * _heel_to_tip(points, _heading(points)) / 2 + margin_m
 
 
 def _heading(points: np.ndarray) -> np.ndarray:

@@ -42,8 +42,7 @@ from scipy.ndimage import minimum_filter
 from scipy.spatial import ConvexHull, QhullError
 
 from physedit.contacts import detect_contacts, point_positions, step_footprints
-from physedit.contacts.footpoints import FOOT_BREADTH_RATIO
-from physedit.contacts.footprints import Footprint, sole_line
+from physedit.contacts.footprints import Footprint, sole_half_breadth, sole_line
 from physedit.contacts.ground import FLOOR_MAX_GRADE, FLOOR_TOLERANCE_M, FootprintGround
 from physedit.contacts.phases import ContactPhases
 from physedit.errors import ParameterError, PhyseditWarning
@@ -157,7 +156,7 @@ def sole_outline(footprint: Footprint, margin_m: float = SOLE_MARGIN_M) -> np.nd
     """
     back, front, along = sole_line(footprint.positions, margin_m)
     across = np.array([-along[1], along[0]])
-    half = FOOT_BREADTH_RATIO * (float(np.linalg.norm(front - back)) - 2 * margin_m) / 2 + margin_m
+    half = sole_half_breadth(footprint.positions, margin_m)
     return np.array([back - half * across, front - half * across, front + half * across, back + half * across])
 
 

@@ -280,7 +280,6 @@ def run_sampler(
     help_scale = 1.0 / (weight * np.array([1.0, 1.0, 1.0] + [tracking.humanoid.height] * 3))
     if residual.size:
         spread[residual] = settings.residual_sigma / help_scale
-    if residual.size:
         least_help = reference.frame_values(root_residual(dynamics, reference.frame_replay.qpos[:, :7]))
     else:
         least_help = np.zeros((reference.num_steps, 6))
