@@ -25,6 +25,16 @@ def test_good_walk_passes_with_every_metric(walk_report):
     assert walk_report.series["penetration_feet_m"].shape == (walk().num_frames,)
 
 
+def test_step_width_is_reported_not_gated(walk_report):
+    widths = walk_report.meta["step_widths_m"]
+    assert len(widths) == walk_report.meta["steps"] - 2
+    assert walk_report["step_width_min"] == pytest.approx(min(widths))
+    assert -0.02 < walk_report["step_width_min"] < 0.12  # m: the walk's first step starts from standing
+    assert walk_report.metric("step_width_min").threshold is None
+    narrow = check(walk(), humanoid=walk_humanoid(), thresholds={"step_width_min": 0.05})
+    assert [m.name for m in narrow.failed] == ["step_width_min"]
+
+
 def test_run_passes():
     assert check(bundled("09_01-run.bvh")).passed
 

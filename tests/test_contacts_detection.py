@@ -17,7 +17,7 @@ from physedit.contacts import (
     point_positions,
     summarize,
 )
-from physedit.contacts.gait import cycle_double_support
+from physedit.contacts.gait import cycle_double_support, step_widths
 from physedit.contacts.signals import floor_track, hysteresis
 from physedit.errors import ParameterError, PhyseditWarning
 
@@ -267,3 +267,25 @@ def test_real_run_has_flight_phases_and_no_double_support(run):
     assert 0.25 <= airborne.mean() <= 0.65
     gait = summarize(contacts)
     assert 0.1 <= gait.mean_stance_s <= 0.35  # running stance is about 0.2 s at 3.5 m/s
+
+
+def _positions(motion, contacts):  # noqa: ANN001, ANN202
+    return point_positions(motion, contacts.point_names, contacts.foot_points)
+
+
+def test_real_walk_steps_are_a_few_centimetres_wide(brisk):
+    contacts = detect_contacts(brisk)
+    widths = step_widths(contacts, _positions(brisk, contacts))
+    assert len(widths) == len(contacts.steps) - 2  # every step between two of the other foot
+    assert np.all((0.03 < widths) & (widths < 0.12))  # m; 4.2-7.7 cm measured, people walk 5-13 cm wide
+
+
+def test_step_widths_turn_with_the_walk_and_change_sign_in_a_mirror(walk):
+    contacts = detect_contacts(walk)
+    positions = _positions(walk, contacts)
+    widths = step_widths(contacts, positions)
+    turn = np.array([[0.6, -0.8, 0.0], [0.8, 0.6, 0.0], [0.0, 0.0, 1.0]])
+    np.testing.assert_allclose(step_widths(contacts, positions @ turn.T + [3.0, -2.0, 0.5]), widths, atol=1e-12)
+    # In a mirror through a vertical plane the left foot walks on the right: every width flips.
+    mirror = np.diag([1.0, -1.0, 1.0]) @ turn
+    np.testing.assert_allclose(step_widths(contacts, positions @ mirror.T), -widths, atol=1e-12)

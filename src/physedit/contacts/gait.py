@@ -1,4 +1,4 @@
-"""Gait figures from detected contacts: steps, stance durations, contact speeds, double support."""
+"""Gait figures from detected contacts: steps, stance durations, contact speeds, double support, step widths."""
 
 from __future__ import annotations
 
@@ -77,3 +77,37 @@ def summarize(contacts: ContactPhases) -> GaitSummary:
         flight_share=float(1.0 - down.mean()) if contacts.num_frames else np.nan,
         cycles=len(cycles),
     )
+
+
+def step_widths(contacts: ContactPhases, positions: np.ndarray) -> np.ndarray:
+    """Shape (N,): the width of every step between two steps of the other foot [m].
+
+    A footprint is where its foot's heel and ball stood (the mean of their horizontal positions over
+    the step's frames), facing from heel to ball. A step's width is how far its footprint lies to
+    its own side (a left step: to the left) of the midpoint of the other foot's footprints before
+    and after it, across the direction the three face (their mean): the lateral offset between the
+    feet, whichever way the body walks (forward, backward or sideways). Negative: the feet cross.
+
+    Args:
+        contacts: The detected contacts.
+        positions: Shape (T, P, 3), world positions of ``contacts.point_names`` [m].
+    """
+    steps = sorted(contacts.steps, key=lambda s: s.first)
+    centres, facing = [], []
+    for step in steps:
+        heel, ball = (
+            positions[step.first : step.last + 1, contacts.column(f"{step.foot}_{role}"), :2].mean(axis=0)
+            for role in ("heel", "ball")
+        )
+        centres.append((heel + ball) / 2)
+        facing.append((ball - heel) / np.linalg.norm(ball - heel))
+    widths = []
+    for at in range(1, len(steps) - 1):
+        before, step, after = steps[at - 1 : at + 2]
+        if not (before.foot == after.foot != step.foot):
+            continue
+        forward = facing[at - 1] + facing[at] + facing[at + 1]
+        left = np.array([-forward[1], forward[0]]) / np.linalg.norm(forward)
+        side = 1.0 if step.foot == "left" else -1.0
+        widths.append(side * float((centres[at] - (centres[at - 1] + centres[at + 1]) / 2) @ left))
+    return np.array(widths)

@@ -139,6 +139,14 @@ CATALOGUE = (
         "physdiff_phys_err", "mm", "physdiff", None, "PhysDiff Phys-Err: Penetrate + Float + Skate"
     ),
     _spec(
+        "step_width_min",
+        "m",
+        "gait",
+        None,
+        "narrowest step: a footprint's distance to its own side of the other foot's footprints (negative: the feet cross)",
+        "min",
+    ),
+    _spec(
         "com_inside_share",
         "share",
         "balance",

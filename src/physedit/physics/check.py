@@ -8,7 +8,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.ndimage import maximum_filter1d
 
-from physedit.contacts import detect_contacts
+from physedit.contacts import detect_contacts, point_positions
+from physedit.contacts.gait import step_widths
 from physedit.errors import ParameterError
 from physedit.motion.kinematics import WorldPoses, world_poses
 from physedit.motion.motion import Motion
@@ -305,6 +306,8 @@ def check(
 
     soles = _soles(humanoid, poses, ground)
     values, series = _contact_values(humanoid, poses, ground, contacts, soles, motion.fps)
+    widths = step_widths(contacts, point_positions(motion, contacts.point_names, contacts.foot_points))
+    values["step_width_min"] = float(widths.min()) if widths.size else float("nan")
     spread = round(motion.fps / (2 * lowpass_hz)) if lowpass_hz else 0
     support = _support(humanoid, soles, contacts, spread, support_distance)
     measured = time.perf_counter()
@@ -333,6 +336,7 @@ def check(
         "support_distance_m": support_distance,
         "friction": friction,
         "steps": len(contacts.steps),
+        "step_widths_m": widths.tolist(),
         "dynamics_edge_frames": max(spread, 1),
         **dynamic_meta,
         "seconds": {
