@@ -16,7 +16,7 @@ import numpy as np
 
 from physedit.errors import ParameterError
 from physedit.motion import rotations, world_poses
-from physedit.motion.kinematics import rest_positions
+from physedit.motion.kinematics import WorldPoses, rest_positions
 from physedit.motion.motion import Motion
 from physedit.motion.skeleton import Skeleton
 
@@ -263,7 +263,7 @@ def _first(candidates: Sequence[str], by_normalized: dict[str, str]) -> str | No
 
 
 def point_positions(
-    motion: Motion, names: Sequence[str], foot_points: FootPoints | None = None
+    motion: Motion, names: Sequence[str], foot_points: FootPoints | None = None, poses: WorldPoses | None = None
 ) -> np.ndarray:
     """World positions of named foot points or joints.
 
@@ -272,6 +272,7 @@ def point_positions(
         names: Foot point names ("left_heel", ...) or joint names.
         foot_points: The foot points to use; found by convention when None (and only if a foot point
             name is asked for).
+        poses: The motion's ``world_poses``, when the caller has them already.
 
     Returns:
         Shape (T, P, 3), positions in [m], Z up, in the order of ``names``.
@@ -279,7 +280,7 @@ def point_positions(
     names = list(names)
     if foot_points is None and any(name in FOOT_POINT_NAMES for name in names):
         foot_points = find_foot_points(motion.skeleton)
-    poses = world_poses(motion)
+    poses = world_poses(motion) if poses is None else poses
     out = np.empty((motion.num_frames, len(names), 3))
     for column, name in enumerate(names):
         if foot_points is not None and name in foot_points:

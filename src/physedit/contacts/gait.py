@@ -92,7 +92,7 @@ def step_widths(contacts: ContactPhases, positions: np.ndarray) -> np.ndarray:
         contacts: The detected contacts.
         positions: Shape (T, P, 3), world positions of ``contacts.point_names`` [m].
     """
-    steps = sorted(contacts.steps, key=lambda s: s.first)
+    steps = contacts.steps  # by first frame
     centres, facing = [], []
     for step in steps:
         heel, ball = (

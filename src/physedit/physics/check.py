@@ -306,7 +306,7 @@ def check(
 
     soles = _soles(humanoid, poses, ground)
     values, series = _contact_values(humanoid, poses, ground, contacts, soles, motion.fps)
-    widths = step_widths(contacts, point_positions(motion, contacts.point_names, contacts.foot_points))
+    widths = step_widths(contacts, point_positions(motion, contacts.point_names, contacts.foot_points, poses))
     values["step_width_min"] = float(widths.min()) if widths.size else float("nan")
     spread = round(motion.fps / (2 * lowpass_hz)) if lowpass_hz else 0
     support = _support(humanoid, soles, contacts, spread, support_distance)
