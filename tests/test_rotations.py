@@ -169,3 +169,13 @@ def test_normalize():
         np.linalg.norm(rotations.normalize(Q * 3.0), axis=-1), 1.0, atol=1e-15
     )
     np.testing.assert_allclose(rotations.normalize(Q * 3.0), Q, atol=1e-15)
+
+
+def test_mean_of_rotations_spread_evenly_about_one_is_that_one():
+    centre = rotations.from_euler(np.array([0.3, -0.7, 1.1]), "ZYX")
+    axes = np.eye(3)
+    spread = np.concatenate([rotations.exp(0.4 * axes), rotations.exp(-0.4 * axes)])
+    turned = rotations.multiply(centre, spread) * np.array([[1.0], [-1.0]] * 3)  # q and -q alike
+    mean = rotations.mean(turned)
+    assert rotations.angle_between(mean, centre) < 1e-9  # rad
+    assert mean[0] >= 0.0

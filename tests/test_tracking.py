@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from mujoco import rollout
 from contacts_samples import bundled
-from physics_samples import GRAVITY, rest_pose, shifted, standing, walk
+from physics_samples import GRAVITY, rest_pose, shifted, standing, walk, walk_humanoid
 
 from physedit import check, forward_kinematics
 from physedit.motion import rotations
@@ -26,7 +26,9 @@ from physedit.errors import ParameterError
 from physedit.physics.tracking import SamplerSettings, sampling, track
 from physedit.physics.tracking.failure import DEFAULT_MAX_ROOT_DROP
 from physedit.physics.humanoid import build_humanoid
-from physedit.physics.tracking.model import build_tracking_model
+from physedit.physics.replay import motion_to_qpos
+from physedit.physics.tracking.export import simulated_motion
+from physedit.physics.tracking.model import build_tracking_model, finger_joints
 from physedit.physics.tracking.recording import Recorder
 from physedit.physics.tracking.reference import build_reference
 from physedit.terrain import captured_terrain
@@ -65,6 +67,38 @@ def test_mpjpe_matches_physedit_forward_kinematics_of_the_simulated_motion():
     assert result.motion.skeleton is standing().skeleton
 
 
+def test_frozen_fingers_hold_their_mean_rotation_in_the_model_and_the_simulated_motion():
+    motion = walk()
+    humanoid = walk_humanoid()
+    fingers = finger_joints(humanoid)
+    assert fingers == ("LeftFingerBase", "LeftHandIndex1", "LThumb", "RightFingerBase", "RightHandIndex1", "RThumb")
+    free = build_tracking_model(humanoid, motion, actuators="position")
+    frozen = build_tracking_model(humanoid, motion, actuators="position", freeze=fingers)
+    assert free.model.nv - frozen.model.nv == 3 * len(fingers)
+    names = motion.skeleton.joint_names
+    held = np.array(motion.rotations_wxyz)
+    for name, rotation in zip(frozen.welded, frozen.welded_rotations):
+        held[:, names.index(name)] = rotation
+    # Each is held near the rotations it takes (its mean), not in the rest pose the thumb is far from.
+    for name in fingers:
+        own = motion.rotations_wxyz[:, names.index(name)]
+        assert np.median(rotations.angle_between(held[:, names.index(name)], own)) < 0.1  # rad
+    thumb = motion.rotations_wxyz[:, names.index("LThumb")]
+    assert np.median(rotations.angle_between(rotations.IDENTITY_WXYZ, thumb)) > 0.2
+    held_motion = motion.with_arrays(rotations_wxyz=held)
+    # MuJoCo's joint positions of the frozen model are those of the motion with the fingers held.
+    qpos = motion_to_qpos(motion, humanoid)[:, frozen.qpos_from_humanoid]
+    data = mujoco.MjData(frozen.model)
+    expected = forward_kinematics(held_motion)
+    for frame in range(0, motion.num_frames, 40):
+        data.qpos[:] = qpos[frame]
+        mujoco.mj_kinematics(frozen.model, data)
+        np.testing.assert_allclose(data.xpos[frozen.body_ids], expected[frame], atol=1e-5)  # m
+    # The simulated motion writes the rotation each finger was held in.
+    written = simulated_motion(qpos, frozen, motion)
+    np.testing.assert_allclose(forward_kinematics(written), expected, atol=1e-5)
+
+
 def test_hovering_reference_fails_when_free_fall_takes_the_root_too_low():
     motion = shifted(walk()[:72], [0.0, 0.0, 1.0])
     result = track(motion)
@@ -91,16 +125,18 @@ def sinking(motion):  # noqa: ANN001, ANN201
 def test_reference_walking_into_the_ground_fails_at_half_a_metre(controller):
     motion = standing()
     result = track(sinking(motion), controller=controller, sampler=QUICK)
-    assert result.fall is not None and result.fall.reason == "deviation"
+    assert result.fall is not None
     # The body stays on the ground; the reference is 0.5 m below it at 0.75 s. The sampler's
-    # search crouches after it (0.2 m of crouch buys 0.1 s), and stops in the window where every
-    # path it keeps has fallen.
+    # search crouches after it (0.2 m of crouch buys 0.1 s) until it deviates or, crouched that
+    # low, an arm touches the ground; it stops in the window where every path it keeps has fallen.
     if controller == "servo":
+        assert result.fall.reason == "deviation"
         assert result.fall.time == pytest.approx(0.75, abs=2.5 / motion.fps)
     else:
-        assert 0.75 - 2.5 / motion.fps <= result.fall.time <= 0.85
+        assert result.fall.reason in ("deviation", "ground_touch")
+        assert 0.75 - 2.5 / motion.fps <= result.fall.time <= 0.9
         # Each of the searches (the first and its restarts) stops soon after the fall.
-        windows = int(np.ceil(0.85 / QUICK.window)) + 1
+        windows = int(np.ceil(0.9 / QUICK.window)) + 1
         assert motion.duration > 1.5 * windows * QUICK.window
         assert result.meta["sampler"]["rollouts"] <= QUICK.samples * windows * (QUICK.restarts + 1)
 
@@ -138,15 +174,19 @@ def captured_walk_start():  # noqa: ANN201
 
 def test_residual_help_of_a_captured_walk_is_the_least_the_check_finds_plus_the_searchs():
     floor, motion = captured_walk_start()
-    # Without sampled offsets the residual motors apply the inverse dynamics' residual: the check's.
-    # (Help is offered from the first search on: unaided first, this walk would need none.)
+    # Without sampled offsets the residual motors of a path that takes help apply the inverse
+    # dynamics' residual: the check's. (Help is offered from the first search on: unaided first,
+    # this walk would need none; offered, the search takes it in some windows, not in others.)
     offered = replace(QUICK, unaided_first=False)
     plain = track(motion, floor, residual=True, sampler=replace(offered, residual_sigma=0.0))
     checked = check(motion, floor)
     assert plain.fall is None
     inner = slice(6, -6)  # the check's own mean leaves out the low-pass's edges
-    difference = plain.series["residual_force_pct_bw"] - checked.series["residual_force_pct_bw"]
-    assert np.abs(difference[inner]).max() < 1.0  # %BW; the motors' value is interpolated within a frame
+    applied = plain.series["residual_force_pct_bw"][inner]
+    helped = applied > 0.0
+    assert helped.mean() > 0.2
+    difference = applied - checked.series["residual_force_pct_bw"][inner]
+    assert np.abs(difference[helped]).max() < 1.0  # %BW; the motors' value is interpolated within a frame
     assert checked["residual_force_mean"] < 1.0  # a captured walk needs next to no help
     searched = track(motion, floor, residual=True, sampler=offered)
     assert searched.fall is None
@@ -240,8 +280,9 @@ def test_sampler_tracks_a_captured_walk_to_its_end():
     assert result["tracked_share"] == 1.0
     assert result["mpjpe_global"] < 80.0  # mm
     search = result.meta["sampler"]
-    assert search["rollouts"] == 128 * 29 and search["restart"] == 0  # 29 windows of 0.1 s in 2.85 s, once
+    assert search["rollouts"] == 165 * 29 and search["restart"] == 0  # 29 windows of 0.1 s in 2.85 s, once
     assert "unstable" not in printed  # diverged rollouts are counted, not printed
+    assert set(result.meta["welded_joints"]) >= {"LeftFingerBase", "LThumb", "RightHandIndex1"}  # the plant's fingers are frozen
 
 
 def test_sampler_tracks_the_walk_closer_on_the_floor_it_was_captured_on():

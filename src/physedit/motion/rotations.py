@@ -102,6 +102,11 @@ def exp(rotvec: np.ndarray) -> np.ndarray:
     return np.concatenate([np.cos(half)[..., None], rotvec * k[..., None]], axis=-1)
 
 
+def mean(q: np.ndarray) -> np.ndarray:
+    """The chordal mean rotation of quaternions (N, 4) (scipy's ``Rotation.mean``), shape (4,), w >= 0."""
+    return canonical(Rotation.from_quat(np.asarray(q, dtype=float), scalar_first=True).mean().as_quat(scalar_first=True))
+
+
 def angle_between(q_a: np.ndarray, q_b: np.ndarray) -> np.ndarray:
     """Angle in [rad] of the rotation taking a to b, in [0, pi], sign of q ignored. Shape (...,).
 

@@ -12,7 +12,7 @@ from physedit.physics.tracking.model import TrackingModel
 def simulated_motion(qpos: np.ndarray, tracking: TrackingModel, reference: Motion) -> Motion:
     """The frames ``qpos`` (F, nq) as a Motion with the reference's skeleton, frame rate and source.
 
-    Welded joints get the rest rotation they were welded in; joints the humanoid holds fixed keep the
+    Welded joints get the rotation they were welded in; joints the humanoid holds fixed keep the
     reference's rotation of the same frame.
     """
     humanoid = tracking.humanoid
@@ -23,6 +23,9 @@ def simulated_motion(qpos: np.ndarray, tracking: TrackingModel, reference: Motio
     for joint, address in enumerate(humanoid.quat_address):
         if address >= 0:
             rotations_wxyz[:, joint] = rotations.normalize(full[:, address : address + 4])
+    names = humanoid.skeleton.joint_names
+    for name, rotation in zip(tracking.welded, tracking.welded_rotations):
+        rotations_wxyz[:, names.index(name)] = rotation
     joint_translations = None
     if reference.joint_translations is not None:
         joint_translations = np.array(reference.joint_translations[:frames])

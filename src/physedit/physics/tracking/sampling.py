@@ -85,7 +85,8 @@ class SamplerSettings:
     """Search settings of the sampler.
 
     Attributes:
-        samples: Rollouts per window.
+        samples: Rollouts per window (165: the 128 first measured, plus the 1.3x faster rollouts that
+            the frozen fingers give, spent on the search).
         beam: States kept after each window.
         window: Window length [s].
         lookahead: Nominal control simulated after the window to judge it [s].
@@ -103,7 +104,7 @@ class SamplerSettings:
             only when every such search falls, so a motion the body can perform alone is charged none.
     """
 
-    samples: int = 128
+    samples: int = 165
     beam: int = 4
     window: float = 0.1
     lookahead: float = 0.3

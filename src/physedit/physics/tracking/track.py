@@ -23,7 +23,7 @@ from physedit.physics.anthropometry import DEFAULT_BODY_MASS
 from physedit.physics.humanoid import Humanoid, build_humanoid
 from physedit.physics.tracking.failure import FallDetector
 from physedit.physics.tracking.metrics import track_metrics
-from physedit.physics.tracking.model import DEFAULT_TIMESTEP, build_tracking_model
+from physedit.physics.tracking.model import DEFAULT_TIMESTEP, build_tracking_model, finger_joints
 from physedit.physics.tracking.reference import DEFAULT_LOWPASS_HZ, build_reference
 from physedit.physics.tracking.export import simulated_motion
 from physedit.physics.tracking.result import TrackResult
@@ -87,9 +87,11 @@ def track(
         timestep = SAMPLER_TIMESTEP if controller == "sampling" else DEFAULT_TIMESTEP
     # The task-space controller stands on rigid feet: a free toe, light and torque-driven, is unstable under it.
     weld = toe_joints(humanoid) if controller == "qp" else ()
+    # The sampler's cost is its rollouts' steps, and a step is about 1.4x cheaper without the fingers.
+    freeze = finger_joints(humanoid) if controller == "sampling" else ()
     tracking = build_tracking_model(
         humanoid, motion, terrain, actuators=actuators, residual=residual, timestep=timestep, weld=weld,
-        min_inertia=MIN_INERTIA if controller == "qp" else 0.0,
+        freeze=freeze, min_inertia=MIN_INERTIA if controller == "qp" else 0.0,
     )
     reference = build_reference(motion, tracking, lowpass_hz)
     detector = FallDetector(tracking)
