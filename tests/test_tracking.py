@@ -200,6 +200,11 @@ def test_residual_mode_charges_no_help_for_a_walk_the_body_can_do_alone():
     # Its search without help keeps the body up, so that is the result: no help taken.
     assert result.fall is None and result.meta["sampler"]["helped"] is False
     assert result["residual_force_mean"] == 0.0 and result["residual_force_peak"] == 0.0
+    # Unaided, the residual motors at zero change nothing and the search draws the same offsets:
+    # the path is the one tracked without residual motors, to the bit.
+    plain = track(motion, floor, sampler=settings)
+    np.testing.assert_array_equal(forward_kinematics(result.motion), forward_kinematics(plain.motion))
+    assert result["mpjpe_global"] == plain["mpjpe_global"]
     # Offered help from the first search on, the same walk is charged some: the help floor.
     offered = track(motion, floor, residual=True, sampler=replace(settings, unaided_first=False))
     assert offered.meta["sampler"]["helped"] is True and offered["residual_force_mean"] > 0.1

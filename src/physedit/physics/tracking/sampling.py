@@ -25,8 +25,9 @@ With the root residual motors (residual mode) the help is searched too: in each 
 rollouts apply the reference's least help (the root residual of its inverse dynamics, through the
 look-ahead too) plus Gaussian offsets (``residual_sigma``), the others none, and the cost adds
 ``residual_price`` times the window's mean help, so the search takes help where the paths without
-it fall or stray. Before these searches the same searches without help run (``unaided_first``);
-when one keeps the body up to the end, that is the result, and the motion needed no help.
+it fall or stray. Before these searches the same searches without help run (``unaided_first``),
+the plain mode's to the bit; when one keeps the body up to the end, that is the result, and the
+motion needed no help.
 
 Rollouts run in ``threads`` threads (``mujoco.rollout``); offsets come from ``numpy.random`` with
 the run's seed, and every rollout starts from a zero warm start, so a seed gives one result.
@@ -399,19 +400,21 @@ def _controls(plan: _Plan, rng: np.random.Generator, helped: bool, survivors: in
     0..survivors-1 (one per survivor) keep the plain nominal.
     """
     samples, nu = plan.settings.samples, plan.tracking.model.nu
-    offsets = rng.normal(0.0, 1.0, (samples, nu)) * plan.spread
-    offsets[:survivors] = 0.0
+    joints, residual = plan.tracking.joint_actuators, plan.tracking.residual_actuators
+    # The joints' offsets are drawn on their own, as in a model without residual motors: a search
+    # without help draws the same offsets, and so tracks the same path, in either model.
+    offsets = np.zeros((samples, nu))
+    offsets[:, joints] = rng.normal(0.0, 1.0, (samples, joints.size)) * plan.spread[joints]
     controls = np.repeat(plan.nominal[start : start + count][None], samples, axis=0)
-    residual = plan.tracking.residual_actuators
-    if residual.size:
-        # Offering help, half the rollouts get it: the least help, through their look-ahead too,
-        # with offsets on it in the window. The others get none, so a motion the body can do
-        # unaided costs none.
-        given = rng.integers(0, 2, samples).astype(bool) if helped else np.zeros(samples, dtype=bool)
+    if helped:
+        # Half the rollouts get help: the least help, through their look-ahead too, with offsets on
+        # it in the window. The others get none, so a motion the body can do unaided costs none.
+        given = rng.integers(0, 2, samples).astype(bool)
         given[:survivors] = False
-        offsets[np.ix_(~given, residual)] = 0.0
+        offsets[np.ix_(given, residual)] = rng.normal(0.0, 1.0, (int(given.sum()), residual.size)) * plan.spread[residual]
         for sample in np.flatnonzero(given):
             controls[sample, :, residual] += plan.least_help[start : start + count].T
+    offsets[:survivors] = 0.0
     controls[:, :window] += offsets[:, None, :]
     return controls
 
