@@ -1,14 +1,16 @@
 """Physics tracking of every shared clip on flat ground and of edited walks on the shipped terrains.
 
 For each clip and controller: whether the whole clip was tracked, the time tracked (and of how
-much), the global and root-relative MPJPE over the tracked frames, and the speed as a multiple of real time (simulated
-seconds over wall seconds of the simulation, measured in the same run; the baseline is real time
-itself). Each clip is cut to its first --max-seconds so that the run stays bounded on the shared
-2-core machine; the load average is printed with the table because wall time follows it.
-The sampler's outcome on one clip is chaotic in its seed (and in any setting): a search that falls
-starts again with the next seed, up to SamplerSettings.restarts (2) times (--restarts N; the "why"
-column names the restart that gave a result); --seeds N tracks each clip with seeds 0..N-1, one row
-each (use --restarts 0 with it), so that the summary counts a share of searches.
+much), the global and root-relative MPJPE over the tracked frames, the simulated feet's slip (the
+tracking metric foot_slip_speed_mean [m/s]: MPJPE alone does not show feet that slide), and the
+speed as a multiple of real time (simulated seconds over wall seconds of the simulation, measured in
+the same run; the baseline is real time itself). Each clip is cut to its first --max-seconds so that
+the run stays bounded on the shared 2-core machine; the load average is printed with the table
+because wall time follows it. The sampler's outcome on one clip is chaotic in its seed (and in any
+setting): a search that falls starts again with the next seed, up to SamplerSettings.restarts (2)
+times (--restarts N; the "why" column names the restart that gave a result); --seeds N tracks each
+clip with seeds 0..N-1, one row each (use --restarts 0 with it), so that the summary counts a share
+of searches.
 
 Each shared clip is tracked on the ground it was captured on (``physedit.terrain.captured_terrain``,
 built from the whole clip before it is cut): for 10 of the 13 a floor plane 2.6-5.0 cm above z = 0,
@@ -72,7 +74,8 @@ def _row(label: str, controller: str, motion, terrain=None, sampler: SamplerSett
     return {**help_,
         "clip": label, "controller": controller, "success": fall is None, "tracked_s": result["time_tracked"],
         "duration_s": motion.duration, "mpjpe_mm": result["mpjpe_global"],
-        "relative_mm": result["mpjpe_root_relative"], "rt": result.meta["real_time_factor"],
+        "relative_mm": result["mpjpe_root_relative"], "slip_mps": result["foot_slip_speed_mean"],
+        "rt": result.meta["real_time_factor"],
         "wall_s": wall, "why": " ".join(filter(None, ["" if fall is None else f"{fall.reason} at {fall.time:.2f} s", _restart_note(result)])),
     }
 
@@ -95,12 +98,12 @@ def _restart_note(result) -> str:  # noqa: ANN001
 def _print(rows: list[dict], title: str) -> None:
     print(f"\n{title}")
     helped = "help_pct" in rows[0]
-    print(f"{'clip':44s} {'ctrl':8s} {'ok':3s} {'tracked':>15s} {'MPJPE mm':>9s} {'rel. mm':>9s} {'x real time':>11s}"
+    print(f"{'clip':44s} {'ctrl':8s} {'ok':3s} {'tracked':>15s} {'MPJPE mm':>9s} {'rel. mm':>9s} {'slip m/s':>8s} {'x real time':>11s}"
           + (f" {'help %BW':>9s} {'p95 %BW':>8s} {'ID %BW':>7s}" if helped else "") + "  why")
     for row in rows:
         tracked = f"{row['tracked_s']:.2f}/{row['duration_s']:.2f} s"
         print(f"{row['clip']:44s} {row['controller']:8s} {'yes' if row['success'] else 'no':3s} {tracked:>15s} "
-              f"{row['mpjpe_mm']:9.1f} {row['relative_mm']:9.1f} {row['rt']:11.2f}"
+              f"{row['mpjpe_mm']:9.1f} {row['relative_mm']:9.1f} {row['slip_mps']:8.2f} {row['rt']:11.2f}"
               + (f" {row['help_pct']:9.1f} {row['help_p95']:8.1f} {row['least_help_pct']:7.1f}" if helped else "") + f"  {row['why']}")
     for controller in sorted({row["controller"] for row in rows}):
         mine = [row for row in rows if row["controller"] == controller]
@@ -108,6 +111,7 @@ def _print(rows: list[dict], title: str) -> None:
         print(f"  {controller}: {sum(r['success'] for r in mine)}/{len(mine)} runs tracked to the end, "
               f"mean tracked share {share:.2f}, median MPJPE {np.median([r['mpjpe_mm'] for r in mine]):.1f} mm "
               f"(root-relative {np.median([r['relative_mm'] for r in mine]):.1f} mm), "
+              f"median foot slip {np.nanmedian([r['slip_mps'] for r in mine]):.2f} m/s, "
               f"median speed {np.median([r['rt'] for r in mine]):.2f}x real time"
               + (f", median help {np.median([r['help_pct'] for r in mine]):.1f} %BW" if helped else ""))
 
