@@ -2,7 +2,8 @@
 
 For each clip and controller: whether the whole clip was tracked, the time tracked (and of how
 much), the global and root-relative MPJPE over the tracked frames, the simulated feet's slip (the
-tracking metric foot_slip_speed_mean [m/s]: MPJPE alone does not show feet that slide), and the
+tracking metric foot_slip_speed_mean [m/s]: MPJPE alone does not show feet that slide) and how deep
+they sink (foot_depth_median and foot_depth_p95 [mm], the deepest foot contact per frame), and the
 speed as a multiple of real time (simulated seconds over wall seconds of the simulation, measured in
 the same run; the baseline is real time itself). Each clip is cut to its first --max-seconds so that
 the run stays bounded on the shared 2-core machine; the load average is printed with the table
@@ -75,6 +76,7 @@ def _row(label: str, controller: str, motion, terrain=None, sampler: SamplerSett
         "clip": label, "controller": controller, "success": fall is None, "tracked_s": result["time_tracked"],
         "duration_s": motion.duration, "mpjpe_mm": result["mpjpe_global"],
         "relative_mm": result["mpjpe_root_relative"], "slip_mps": result["foot_slip_speed_mean"],
+        "depth_mm": result["foot_depth_median"], "depth_p95_mm": result["foot_depth_p95"],
         "rt": result.meta["real_time_factor"],
         "wall_s": wall, "why": " ".join(filter(None, ["" if fall is None else f"{fall.reason} at {fall.time:.2f} s", _restart_note(result)])),
     }
@@ -98,12 +100,12 @@ def _restart_note(result) -> str:  # noqa: ANN001
 def _print(rows: list[dict], title: str) -> None:
     print(f"\n{title}")
     helped = "help_pct" in rows[0]
-    print(f"{'clip':44s} {'ctrl':8s} {'ok':3s} {'tracked':>15s} {'MPJPE mm':>9s} {'rel. mm':>9s} {'slip m/s':>8s} {'x real time':>11s}"
+    print(f"{'clip':44s} {'ctrl':8s} {'ok':3s} {'tracked':>15s} {'MPJPE mm':>9s} {'rel. mm':>9s} {'slip m/s':>8s} {'sink mm':>11s} {'x real time':>11s}"
           + (f" {'help %BW':>9s} {'p95 %BW':>8s} {'ID %BW':>7s}" if helped else "") + "  why")
     for row in rows:
         tracked = f"{row['tracked_s']:.2f}/{row['duration_s']:.2f} s"
         print(f"{row['clip']:44s} {row['controller']:8s} {'yes' if row['success'] else 'no':3s} {tracked:>15s} "
-              f"{row['mpjpe_mm']:9.1f} {row['relative_mm']:9.1f} {row['slip_mps']:8.2f} {row['rt']:11.2f}"
+              f"{row['mpjpe_mm']:9.1f} {row['relative_mm']:9.1f} {row['slip_mps']:8.2f} {row['depth_mm']:5.1f}/{row['depth_p95_mm']:5.1f} {row['rt']:11.2f}"
               + (f" {row['help_pct']:9.1f} {row['help_p95']:8.1f} {row['least_help_pct']:7.1f}" if helped else "") + f"  {row['why']}")
     for controller in sorted({row["controller"] for row in rows}):
         mine = [row for row in rows if row["controller"] == controller]
@@ -112,6 +114,7 @@ def _print(rows: list[dict], title: str) -> None:
               f"mean tracked share {share:.2f}, median MPJPE {np.median([r['mpjpe_mm'] for r in mine]):.1f} mm "
               f"(root-relative {np.median([r['relative_mm'] for r in mine]):.1f} mm), "
               f"median foot slip {np.nanmedian([r['slip_mps'] for r in mine]):.2f} m/s, "
+              f"median sinking {np.nanmedian([r['depth_mm'] for r in mine]):.1f} mm (p95 {np.nanmedian([r['depth_p95_mm'] for r in mine]):.1f} mm), "
               f"median speed {np.median([r['rt'] for r in mine]):.2f}x real time"
               + (f", median help {np.median([r['help_pct'] for r in mine]):.1f} %BW" if helped else ""))
 

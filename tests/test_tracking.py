@@ -56,6 +56,9 @@ def test_standing_still_is_tracked_for_its_whole_length():
     assert np.median(result.series["foot_force_n"]) == pytest.approx(weight, rel=0.05)
     assert result["cop_inside_share"] > 0.95
     assert result["foot_slip_speed_mean"] < 0.02  # m/s
+    # MuJoCo's default contact is soft: the standing soles sink 4.8 mm (measured), not 0 and not centimetres.
+    assert 1.0 < result["foot_depth_median"] < 8.0  # mm
+    assert result["foot_depth_p95"] < 10.0  # mm
 
 
 def test_mpjpe_matches_physedit_forward_kinematics_of_the_simulated_motion():

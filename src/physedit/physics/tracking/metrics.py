@@ -37,6 +37,8 @@ TRACK_CATALOGUE = (
     _spec("root_position_error_mean", "m", "tracking", None, "mean distance between simulated and reference root"),
     _spec("heading_error_mean", "deg", "tracking", None, "mean difference of the root's heading (yaw) angle"),
     _spec("foot_slip_speed_mean", "m/s", "contact", None, "mean tangential speed of the feet's contact points (force-weighted)"),
+    _spec("foot_depth_median", "mm", "contact", None, "median over frames on the feet of the deepest foot contact's depth in the ground"),
+    _spec("foot_depth_p95", "mm", "contact", None, "95th percentile of the same"),
     _spec("cop_inside_share", "share", "balance", None, "share of frames on the feet with the CoP inside their support polygon (1 cm allowance)", "min"),
     _spec("cop_margin_p5", "m", "balance", None, "5th percentile of the CoP's signed distance to the support polygon's edge", "min"),
     _spec("effort_rms", "share", "effort", None, "root mean square of joint actuator forces over their limits"),
@@ -93,6 +95,7 @@ def track_metrics(
     time_tracked = duration if fall is None else fall.time
     on_feet = np.isfinite(recording.cop_margin)
     margins = recording.cop_margin[on_feet]
+    depths = 1000.0 * recording.foot_depth[np.isfinite(recording.foot_depth)]  # mm
     effort = recording.effort
     force, moment = help_series(recording.residual, humanoid.body_mass, humanoid.height)
     values = {
@@ -103,6 +106,8 @@ def track_metrics(
         "root_position_error_mean": float(distances[:, 0].mean()),
         "heading_error_mean": float(yaw_error.mean()),
         "foot_slip_speed_mean": float(np.nanmean(recording.slip_speed)) if np.isfinite(recording.slip_speed).any() else np.nan,
+        "foot_depth_median": float(np.median(depths)) if depths.size else np.nan,
+        "foot_depth_p95": float(np.percentile(depths, 95)) if depths.size else np.nan,
         "cop_inside_share": float(np.mean(margins >= -COP_ALLOWANCE_M)) if margins.size else np.nan,
         "cop_margin_p5": float(np.percentile(margins, 5)) if margins.size else np.nan,
         "effort_rms": float(np.sqrt(np.mean(effort**2))) if effort.size else 0.0,
@@ -124,6 +129,7 @@ def track_metrics(
         "slip_speed_mps": recording.slip_speed,
         "cop_margin_m": recording.cop_margin,
         "foot_force_n": recording.foot_force,
+        "foot_depth_m": recording.foot_depth,
         "effort_rms": np.sqrt(np.mean(effort**2, axis=1)) if effort.size else np.zeros(frames),
     }
     if residual_mode:

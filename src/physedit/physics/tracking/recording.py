@@ -2,7 +2,7 @@
 
 Each frame is recorded from (qpos, qvel, ctrl) by a forward pass on a scratch MjData, so both
 controllers, stepping live (servo) or in batched rollouts (sampler), are measured the same way:
-joint positions, the feet's contact points and normal forces, actuator forces.
+joint positions, the feet's contact points, normal forces and depths, actuator forces.
 
 Foot slip follows each foot's centre of pressure as a point fixed to the foot: where the foot took
 that point by the next frame, along the ground, over the frame time. Contact-point velocities would also
@@ -34,6 +34,8 @@ class Recording:
         orientations_wxyz: Shape (F, J, 4), simulated joint orientations.
         effort: Shape (F, nu_joints), joint actuator force over its limit (signed share).
         foot_force: Shape (F,), total normal force of the feet's ground contacts [N].
+        foot_depth: Shape (F,), depth of the deepest foot contact inside the ground [m], NaN
+            without foot contact (MuJoCo's contacts are soft: a standing sole sinks a little).
         slip_speed: Shape (F,), tangential speed of the foot point under each foot's previous-frame
             centre of pressure (force-weighted over the feet touching in both) [m/s],
             NaN when no foot touches in both frames.
@@ -49,6 +51,7 @@ class Recording:
     orientations_wxyz: np.ndarray
     effort: np.ndarray
     foot_force: np.ndarray
+    foot_depth: np.ndarray
     slip_speed: np.ndarray
     cop_margin: np.ndarray
     residual: np.ndarray
@@ -103,8 +106,9 @@ class Recorder:
         rows["orientations_wxyz"].append(data.xquat[ids].copy())
         rows["effort"].append(data.actuator_force[self._joint_actuators] * self._force_per_limit)
         rows["residual"].append(np.zeros(6) if residual is None else self._about_com(np.asarray(residual, dtype=float)))
-        force, slip, margin = self._feet(positions, data.xquat[ids])
+        force, depth, slip, margin = self._feet(positions, data.xquat[ids])
         rows["foot_force"].append(force)
+        rows["foot_depth"].append(depth)
         rows["slip_speed"].append(slip)
         rows["cop_margin"].append(margin)
         return positions
@@ -116,14 +120,15 @@ class Recorder:
         root_qpos = np.concatenate([data.xpos[root], data.xquat[root]])
         return np.concatenate(about_centre_of_mass(residual[None], root_qpos[None], data.subtree_com[root][None]), axis=1)[0]
 
-    def _feet(self, positions: np.ndarray, orientations: np.ndarray) -> tuple[float, float, float]:
-        """Normal force, slip speed and CoP margin of the feet's ground contacts."""
+    def _feet(self, positions: np.ndarray, orientations: np.ndarray) -> tuple[float, float, float, float]:
+        """Normal force, deepest depth, slip speed and CoP margin of the feet's ground contacts."""
         model, data = self.tracking.model, self._data
         ground = self.tracking.ground_geom
         feet = self.tracking.humanoid.feet
         force = np.zeros(len(feet))
         moment = np.zeros((len(feet), 3))
         wrench = np.zeros(6)
+        depth = np.nan
         for index in range(data.ncon):
             contact = data.contact[index]
             if ground not in (contact.geom1, contact.geom2):
@@ -135,6 +140,7 @@ class Recorder:
             foot = self._foot_of_body[int(model.geom_bodyid[geom])]
             force[foot] += abs(wrench[0])
             moment[foot] += abs(wrench[0]) * contact.pos
+            depth = max(-contact.dist, 0.0) if np.isnan(depth) else max(depth, -contact.dist)
         slid, weight = 0.0, 0.0
         for foot, held in enumerate(self._held):
             if force[foot] <= 0:
@@ -151,12 +157,12 @@ class Recorder:
             self._held[foot] = (ankle, rotations.rotate(rotations.conjugate(orientations[ankle]), cop - positions[ankle]), cop)
         total = force.sum()
         if total <= 0:
-            return 0.0, np.nan, np.nan
+            return 0.0, np.nan, np.nan, np.nan
         poses = WorldPoses(positions[None], orientations[None], np.zeros((1, 0, 3)))
         outline = body_points(poses, self._outline_joints, self._outline_local)  # (1, K, 3)
         active = (force > 0)[self._outline_foot][None]
         margin = balance.support_margins(outline, active, (moment.sum(axis=0) / total)[None])[0]
-        return float(total), slid / weight if weight > 0 else np.nan, float(margin)
+        return float(total), float(depth), slid / weight if weight > 0 else np.nan, float(margin)
 
     def finish(self) -> Recording:
         """The records so far as arrays."""
