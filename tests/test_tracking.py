@@ -28,7 +28,7 @@ from physedit.physics.tracking.failure import DEFAULT_MAX_ROOT_DROP
 from physedit.physics.humanoid import build_humanoid
 from physedit.physics.replay import motion_to_qpos
 from physedit.physics.tracking.export import simulated_motion
-from physedit.physics.tracking.model import build_tracking_model, finger_joints
+from physedit.physics.tracking.model import FIRM_SOLIMP, FIRM_SOLREF, build_tracking_model, finger_joints
 from physedit.physics.tracking.recording import Recorder
 from physedit.physics.tracking.reference import build_reference
 from physedit.terrain import captured_terrain
@@ -68,6 +68,16 @@ def test_mpjpe_matches_physedit_forward_kinematics_of_the_simulated_motion():
     expected = 1000.0 * np.linalg.norm(simulated - reference, axis=2).mean()
     assert result["mpjpe_global"] == pytest.approx(expected, abs=1e-3)  # MuJoCo and physedit FK agree to 1e-6 m
     assert result.motion.skeleton is standing().skeleton
+
+
+def test_firm_contacts_stiffen_every_geom_of_the_model():
+    default = build_tracking_model(walk_humanoid(), walk(), actuators="position")
+    firm = build_tracking_model(walk_humanoid(), walk(), actuators="position", firm_contacts=True)
+    # MuJoCo's defaults, then the firm ones on every geom, the ground's included.
+    np.testing.assert_allclose(default.model.geom_solref, np.tile([0.02, 1.0], (default.model.ngeom, 1)))
+    np.testing.assert_allclose(firm.model.geom_solref, np.tile(FIRM_SOLREF, (firm.model.ngeom, 1)))
+    np.testing.assert_allclose(firm.model.geom_solimp, np.tile(FIRM_SOLIMP, (firm.model.ngeom, 1)))
+    assert FIRM_SOLREF[0] >= 2 * sampling.SAMPLER_TIMESTEP  # MuJoCo advises a time constant of at least two steps
 
 
 def test_frozen_fingers_hold_their_mean_rotation_in_the_model_and_the_simulated_motion():
@@ -288,9 +298,10 @@ def test_sampler_tracks_a_captured_walk_to_its_end():
     assert result["tracked_share"] == 1.0
     assert result["mpjpe_global"] < 80.0  # mm
     search = result.meta["sampler"]
-    assert search["rollouts"] == 165 * 29 and search["restart"] == 0  # 29 windows of 0.1 s in 2.85 s, once
+    assert search["rollouts"] == SamplerSettings().samples * 29 and search["restart"] == 0  # 29 windows of 0.1 s in 2.85 s, once
     assert "unstable" not in printed  # diverged rollouts are counted, not printed
-    assert set(result.meta["welded_joints"]) >= {"LeftFingerBase", "LThumb", "RightHandIndex1"}  # the plant's fingers are frozen
+    # The plant's fingers and toes are frozen.
+    assert set(result.meta["welded_joints"]) >= {"LeftFingerBase", "LThumb", "RightHandIndex1", "LeftToeBase", "RightToeBase"}
 
 
 def test_sampler_tracks_the_walk_closer_on_the_floor_it_was_captured_on():
@@ -301,8 +312,13 @@ def test_sampler_tracks_the_walk_closer_on_the_floor_it_was_captured_on():
     (on_floor, printed), (on_zero, _) = bundled_walk_sampled_on("captured"), bundled_walk_sampled_on("z0")
     assert "unstable" not in printed
     assert on_floor.fall is None
-    assert on_floor["mpjpe_global"] < 50.0  # mm; the benchmark's figure is 39.3 mm (2026-12-21)
-    assert on_floor["root_position_error_mean"] < on_zero["root_position_error_mean"] - 0.01  # m
+    assert on_floor["mpjpe_global"] < 50.0  # mm; the benchmark's figure is 43.1 mm (2026-12-21)
+    # On firm feet the soles slide at 0.46 m/s on average; on free toes and MuJoCo's default ground they slid at 1.09.
+    assert on_floor["foot_slip_speed_mean"] < 0.7  # m/s
+    # Measured: root 22.9 against 26.9 mm, MPJPE 43.1 against 48.1 mm (2026-12-21; on the soft ground
+    # with free toes the root's gap was over 10 mm: the firm-footed body makes up more of the 4 cm).
+    assert on_floor["root_position_error_mean"] < on_zero["root_position_error_mean"] - 0.002  # m
+    assert on_floor["mpjpe_global"] < on_zero["mpjpe_global"] - 2.0  # mm
 
 
 def test_a_diverged_rollout_is_told_by_its_clock_and_its_warning_is_not_printed(capfd):

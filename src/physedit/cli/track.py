@@ -28,13 +28,13 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("clip", help="BVH file")
     parser.add_argument("--terrain", help=TERRAIN_HELP)
-    parser.add_argument("--controller", choices=CONTROLLERS, default="sampling", help="sampling (window search, about 0.1x real time: the one that keeps walks up; the default), qp (task-space QP with contact forces) or servo (joint-space inverse dynamics): both faster than real time, but they fall on most walks")
+    parser.add_argument("--controller", choices=CONTROLLERS, default="sampling", help="sampling (window search, about 0.05-0.1x real time: the one that keeps walks up; the default), qp (task-space QP with contact forces) or servo (joint-space inverse dynamics): both faster than real time, but they fall on most walks")
     parser.add_argument("--residual", action="store_true", help="allow a root residual wrench (sampling only) and report the help needed")
     parser.add_argument("--seed", type=int, default=0, help="seed of the sampler's random offsets (default 0)")
     parser.add_argument(
         "--samples", type=int, default=SamplerSettings.samples,
         help=f"the sampler's rollouts per window (default {SamplerSettings.samples}); fewer run faster and keep fewer "
-        "walks up (32: about 0.5x real time, 5 of 9 walks; docs/tracking.md)",
+        "walks up (docs/tracking.md)",
     )
     parser.add_argument("-o", "--output", metavar="SIM.bvh", help="write the simulated motion (same skeleton) as BVH")
     parser.add_argument("--json", metavar="M.json", help="write the metrics as JSON")

@@ -10,6 +10,8 @@ and changes only what tracking needs:
 - joints named in ``freeze`` are welded in the reference's mean rotation of each (the sampler
   freezes the fingers, ``finger_joints``: 18 of the CMU humanoid's 84 DoFs, whose motion no
   balance needs; its rollouts step about 1.4x faster without them);
+- ``firm_contacts=True`` makes every contact stiffer than MuJoCo's default (``FIRM_SOLREF``,
+  ``FIRM_SOLIMP``): the sampler's plant, whose soles sink about half as deep on it;
 - the time step divides the reference's frame time into whole steps of about ``timestep`` [s], with
   MuJoCo's implicitfast integrator; constraint Jacobians are dense with the motors (the servo reads
   them) and sparse with the position servos (faster steps);
@@ -50,6 +52,10 @@ DAMPING_TIME = 0.05
 #: Position servos stay explicitly stable: kp dt^2 / I and kv dt / I at most these.
 MAX_STIFFNESS_STEP = 0.15
 MAX_DAMPING_STEP = 0.5
+#: Firm contacts: time constant 0.01 s (MuJoCo's default 0.02 s; at least two 4 ms steps, as MuJoCo
+#: advises) at critical damping, impedance 0.95 rising to 0.99 over 1 mm (default 0.9 to 0.95).
+FIRM_SOLREF = (0.01, 1.0)
+FIRM_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
 _ACTUATOR_KINDS = ("motor", "position")
 
 
@@ -117,6 +123,11 @@ def finger_joints(humanoid: Humanoid) -> tuple[str, ...]:
     )
 
 
+def toe_joints(humanoid: Humanoid) -> tuple[str, ...]:
+    """Names of the feet's toe joints."""
+    return tuple(humanoid.skeleton.joint_names[foot.ball] for foot in humanoid.feet if foot.ball >= 0)
+
+
 def frame_steps_for(fps: float, timestep: float = DEFAULT_TIMESTEP) -> int:
     """Whole simulation steps per frame giving a step closest to ``timestep`` [s]."""
     if not timestep > 0:
@@ -148,6 +159,7 @@ def build_tracking_model(
     weld: tuple[str, ...] = (),
     freeze: tuple[str, ...] = (),
     min_inertia: float = 0.0,
+    firm_contacts: bool = False,
 ) -> TrackingModel:
     """The tracking model of ``humanoid`` on ``terrain`` (None: the plane z = 0) for ``motion``.
 
@@ -162,6 +174,8 @@ def build_tracking_model(
         weld: Names of further joints to weld in the rest pose (the task-space controller welds the toes).
         freeze: Names of joints to weld in the reference's mean rotation (the sampler freezes the fingers).
         min_inertia: Floor of each joint DoF's inertia, made up by armature [kg m^2] (0: none).
+        firm_contacts: Give every geom ``FIRM_SOLREF`` and ``FIRM_SOLIMP`` (MuJoCo mixes a contact's
+            from its two geoms'), instead of MuJoCo's default softness.
     """
     if actuators not in _ACTUATOR_KINDS:
         raise ParameterError(f"actuators must be one of {_ACTUATOR_KINDS}, got {actuators!r}")
@@ -187,6 +201,9 @@ def build_tracking_model(
         # A ball joint turns its body after the body's own frame, so the weld's rotation becomes that frame's.
         body = spec.body(name)
         body.quat = rotations.multiply(np.asarray(body.quat), rotation)
+    if firm_contacts:
+        for geom in spec.geoms:
+            geom.solref, geom.solimp = FIRM_SOLREF, FIRM_SOLIMP
     spec.option.timestep = 1.0 / (motion.fps * steps)
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     # The servo reads the constraint Jacobian as a dense matrix; the sampler's rollouts only step,

@@ -32,7 +32,6 @@ from scipy.optimize import nnls
 
 from physedit.errors import ParameterError, require_non_negative_fields
 from physedit.motion import rotations
-from physedit.physics.humanoid import Humanoid
 from physedit.physics.tracking.foot_reference import FootReference
 from physedit.physics.tracking.joint_feedback import JointFeedback
 from physedit.physics.tracking.model import TrackingModel
@@ -263,11 +262,6 @@ class TaskSpaceController:
         else:
             y = scipy.linalg.cho_solve(factor, linear)
         return basis @ y + offset
-
-
-def toe_joints(humanoid: Humanoid) -> tuple[str, ...]:
-    """Names of the feet's toe joints (welded for this controller)."""
-    return tuple(humanoid.skeleton.joint_names[foot.ball] for foot in humanoid.feet if foot.ball >= 0)
 
 
 def swing_phase(swinging: np.ndarray, steered: np.ndarray) -> np.ndarray:

@@ -86,8 +86,7 @@ class SamplerSettings:
     """Search settings of the sampler.
 
     Attributes:
-        samples: Rollouts per window (165: the 128 first measured, plus the 1.3x faster rollouts that
-            the frozen fingers give, spent on the search).
+        samples: Rollouts per window (256: with fewer, the plant on firm feet kept fewer walks up).
         beam: States kept after each window.
         window: Window length [s].
         lookahead: Nominal control simulated after the window to judge it [s].
@@ -105,7 +104,7 @@ class SamplerSettings:
             only when every such search falls, so a motion the body can perform alone is charged none.
     """
 
-    samples: int = 165
+    samples: int = 256
     beam: int = 4
     window: float = 0.1
     lookahead: float = 0.3

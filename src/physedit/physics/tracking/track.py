@@ -1,10 +1,10 @@
 """``physedit.track``: can a simulated body perform the motion? Closed-loop tracking in MuJoCo.
 
-The humanoid of the physics check starts in the motion's first pose and velocity on the terrain
-and is driven by its own actuators only (human-scale limits), under gravity and contacts. The
-default, ``sampling``, searches PD-target offsets window by window in batched rollouts
-(``sampling``, about 0.1x real time): the only controller that keeps walks up, so the only one
-whose verdict on a walk means something. The fast ones, the ``qp`` (task-space QP with contact
+The humanoid of the physics check starts in the motion's first pose and velocity on the terrain and
+is driven by its own actuators only (human-scale limits), under gravity and contacts. The default,
+``sampling``, searches PD-target offsets window by window in batched rollouts (``sampling``, about
+0.05-0.1x real time) for a plant on firm feet: the only controller that keeps walks up, so the only
+one whose verdict on a walk means something. The fast ones, the ``qp`` (task-space QP with contact
 forces, ``qp``) and the ``servo`` (inverse dynamics through the soft contacts, ``servo``), run
 faster than real time but fall on most walks (docs/tracking.md). ``residual=True`` lets a root
 wrench help and reports how much help the motion needed: none when a search without help keeps the
@@ -23,13 +23,13 @@ from physedit.physics.anthropometry import DEFAULT_BODY_MASS
 from physedit.physics.humanoid import Humanoid, build_humanoid
 from physedit.physics.tracking.failure import FallDetector
 from physedit.physics.tracking.metrics import track_metrics
-from physedit.physics.tracking.model import DEFAULT_TIMESTEP, build_tracking_model, finger_joints
+from physedit.physics.tracking.model import DEFAULT_TIMESTEP, build_tracking_model, finger_joints, toe_joints
 from physedit.physics.tracking.reference import DEFAULT_LOWPASS_HZ, build_reference
 from physedit.physics.tracking.export import simulated_motion
 from physedit.physics.tracking.result import TrackResult
 from physedit.physics.tracking.sampling import SAMPLER_TIMESTEP, SamplerSettings, run_sampler
 from physedit.physics.tracking.foot_reference import build_foot_reference
-from physedit.physics.tracking.qp import MIN_INERTIA, QPGains, TaskSpaceController, toe_joints
+from physedit.physics.tracking.qp import MIN_INERTIA, QPGains, TaskSpaceController
 from physedit.physics.tracking.servo import InverseDynamicsServo, ServoGains
 from physedit.physics.tracking.simulate import Progress, run_servo
 
@@ -87,11 +87,13 @@ def track(
         timestep = SAMPLER_TIMESTEP if controller == "sampling" else DEFAULT_TIMESTEP
     # The task-space controller stands on rigid feet: a free toe, light and torque-driven, is unstable under it.
     weld = toe_joints(humanoid) if controller == "qp" else ()
-    # The sampler's cost is its rollouts' steps, and a step is about 1.4x cheaper without the fingers.
-    freeze = finger_joints(humanoid) if controller == "sampling" else ()
+    # The sampler stands on firm feet: with free toes on MuJoCo's soft default ground its soles slid at
+    # about 1 m/s and sank 12 mm. Without the fingers its rollouts step about 1.4x faster.
+    sampling = controller == "sampling"
+    freeze = finger_joints(humanoid) + toe_joints(humanoid) if sampling else ()
     tracking = build_tracking_model(
         humanoid, motion, terrain, actuators=actuators, residual=residual, timestep=timestep, weld=weld,
-        freeze=freeze, min_inertia=MIN_INERTIA if controller == "qp" else 0.0,
+        freeze=freeze, min_inertia=MIN_INERTIA if controller == "qp" else 0.0, firm_contacts=sampling,
     )
     reference = build_reference(motion, tracking, lowpass_hz)
     detector = FallDetector(tracking)
