@@ -313,7 +313,7 @@ def test_sampler_tracks_the_walk_closer_on_the_floor_it_was_captured_on():
     assert "unstable" not in printed
     assert on_floor.fall is None
     assert on_floor["mpjpe_global"] < 50.0  # mm; the benchmark's figure is 43.1 mm (2026-12-21)
-    # On firm feet the soles slide at 0.46 m/s on average; on free toes and MuJoCo's default ground they slid at 1.09.
+    # On firm feet the soles slide at 0.46 m/s on average; on free toes and MuJoCo's default ground they slid at 1.16 (2026-12-21).
     assert on_floor["foot_slip_speed_mean"] < 0.7  # m/s
     # Measured: root 22.9 against 26.9 mm, MPJPE 43.1 against 48.1 mm (2026-12-21; on the soft ground
     # with free toes the root's gap was over 10 mm: the firm-footed body makes up more of the 4 cm).
