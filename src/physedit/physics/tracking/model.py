@@ -9,9 +9,9 @@ and changes only what tracking needs:
   ill-conditioned without moving the skeleton;
 - joints named in ``freeze`` are welded in the reference's mean rotation of each (the sampler
   freezes the fingers, ``finger_joints``: 18 of the CMU humanoid's 84 DoFs, whose motion no
-  balance needs; its rollouts step about 1.4x faster without them);
+  balance needs, so its rollouts step about 1.4x faster; and the toes, ``toe_joints``);
 - ``firm_contacts=True`` makes every contact stiffer than MuJoCo's default (``FIRM_SOLREF``,
-  ``FIRM_SOLIMP``): the sampler's plant, whose soles sink about half as deep on it;
+  ``FIRM_SOLIMP``): the sampler's plant, whose soles, toes welded too, slide and sink 60-70 % less;
 - the time step divides the reference's frame time into whole steps of about ``timestep`` [s], with
   MuJoCo's implicitfast integrator; constraint Jacobians are dense with the motors (the servo reads
   them) and sparse with the position servos (faster steps);
@@ -172,7 +172,7 @@ def build_tracking_model(
         timestep: Step aimed at [s].
         friction: Ground friction; None keeps the scene's default.
         weld: Names of further joints to weld in the rest pose (the task-space controller welds the toes).
-        freeze: Names of joints to weld in the reference's mean rotation (the sampler freezes the fingers).
+        freeze: Names of joints to weld in the reference's mean rotation (the sampler freezes the fingers and toes).
         min_inertia: Floor of each joint DoF's inertia, made up by armature [kg m^2] (0: none).
         firm_contacts: Give every geom ``FIRM_SOLREF`` and ``FIRM_SOLIMP`` (MuJoCo mixes a contact's
             from its two geoms'), instead of MuJoCo's default softness.

@@ -128,7 +128,7 @@ class Recorder:
         force = np.zeros(len(feet))
         moment = np.zeros((len(feet), 3))
         wrench = np.zeros(6)
-        depth = np.nan
+        depth = 0.0
         for index in range(data.ncon):
             contact = data.contact[index]
             if ground not in (contact.geom1, contact.geom2):
@@ -140,7 +140,7 @@ class Recorder:
             foot = self._foot_of_body[int(model.geom_bodyid[geom])]
             force[foot] += abs(wrench[0])
             moment[foot] += abs(wrench[0]) * contact.pos
-            depth = max(-contact.dist, 0.0) if np.isnan(depth) else max(depth, -contact.dist)
+            depth = max(depth, -contact.dist)
         slid, weight = 0.0, 0.0
         for foot, held in enumerate(self._held):
             if force[foot] <= 0:
