@@ -80,6 +80,44 @@ def test_firm_contacts_stiffen_every_geom_of_the_model():
     assert FIRM_SOLREF[0] >= 2 * sampling.SAMPLER_TIMESTEP  # MuJoCo advises a time constant of at least two steps
 
 
+def test_position_servos_of_light_joints_are_as_stiff_as_their_raised_inertia_allows():
+    humanoid, motion = walk_humanoid(), walk()
+    soft = build_tracking_model(humanoid, motion, actuators="position", timestep=sampling.SAMPLER_TIMESTEP)
+    stiff = build_tracking_model(
+        humanoid, motion, actuators="position", timestep=sampling.SAMPLER_TIMESTEP, min_inertia=sampling.SAMPLER_MIN_INERTIA
+    )
+    ankles = {humanoid.skeleton.joint_names[foot.ankle] for foot in humanoid.feet}
+    on_ankles = [a for a in range(soft.model.nu) if soft.model.joint(soft.model.actuator_trnid[a, 0]).name in ankles]
+    assert len(on_ankles) == 6
+    # Capped for the foot's own inertia (about 8 and 0.7 g m^2) the ankle servos are soft: 5-70 N m/rad,
+    # where gravity topples a 70 kg body whose centre of mass is 0.9 m above its ankles with m g h =
+    # 620 N m/rad (310 per ankle): such ankles cannot hold it up.
+    assert soft.model.actuator_gainprm[on_ankles, 0].max() < 80.0
+    # With the inertia raised to 0.04 kg m^2 the cap k dt^2 / I <= 0.15 gives 0.15 x 0.04 / dt^2.
+    timestep = stiff.model.opt.timestep
+    expected = np.minimum(3.0 * stiff.torque_limits[on_ankles], 0.15 * sampling.SAMPLER_MIN_INERTIA / timestep**2)
+    np.testing.assert_allclose(stiff.model.actuator_gainprm[on_ankles, 0], expected, rtol=1e-9)
+    assert stiff.model.actuator_gainprm[on_ankles, 0].min() > 300.0  # N m/rad
+    # The armature that makes up the inertia is in the model, so the servos stay stable.
+    dofs = stiff.actuator_dofs[on_ankles]
+    assert stiff.model.dof_armature[dofs].min() > 0.03 and soft.model.dof_armature[dofs].max() == 0.0
+
+
+def test_sampler_stands_still_on_its_ankles():
+    # Before the servos' inertia floor the default sampler kept this pose up by stepping: 67.5 mm MPJPE,
+    # the ankles moving 26 and 36 cm and one rising 15.5 cm (2026-12-21). Measured with the floor:
+    # 18.6 mm, slip 0.13 m/s, the ankles sliding 7.2 and 8.7 cm, rising at most 0.9 cm.
+    motion = standing()
+    result = track(motion, controller="sampling")
+    assert result.fall is None
+    assert result["mpjpe_global"] < 30.0  # mm
+    assert result["foot_slip_speed_mean"] < 0.2  # m/s
+    ankles = [foot.ankle for foot in walk_humanoid().feet]
+    moved = forward_kinematics(result.motion)[:, ankles] - forward_kinematics(motion)[:1, ankles]
+    assert np.linalg.norm(moved[..., :2], axis=2).max() < 0.12  # m
+    assert moved[..., 2].max() < 0.03  # m: no step
+
+
 def test_frozen_fingers_hold_their_mean_rotation_in_the_model_and_the_simulated_motion():
     motion = walk()
     humanoid = walk_humanoid()
@@ -312,13 +350,14 @@ def test_sampler_tracks_the_walk_closer_on_the_floor_it_was_captured_on():
     (on_floor, printed), (on_zero, _) = bundled_walk_sampled_on("captured"), bundled_walk_sampled_on("z0")
     assert "unstable" not in printed
     assert on_floor.fall is None
-    assert on_floor["mpjpe_global"] < 50.0  # mm; the benchmark's figure is 43.1 mm (2026-12-21)
-    # On firm feet the soles slide at 0.46 m/s on average; on free toes and MuJoCo's default ground they slid at 1.16 (2026-12-21).
-    assert on_floor["foot_slip_speed_mean"] < 0.7  # m/s
-    # Measured: root 22.9 against 26.9 mm, MPJPE 43.1 against 48.1 mm (2026-12-21; on the soft ground
-    # with free toes the root's gap was over 10 mm: the firm-footed body makes up more of the 4 cm).
-    assert on_floor["root_position_error_mean"] < on_zero["root_position_error_mean"] - 0.002  # m
-    assert on_floor["mpjpe_global"] < on_zero["mpjpe_global"] - 2.0  # mm
+    assert on_floor["mpjpe_global"] < 40.0  # mm; the benchmark's figure is 27.9 mm (2026-12-21)
+    # On the stiff plant the soles slide at 0.17 m/s on average; on firm feet with soft ankles at 0.46,
+    # on free toes and MuJoCo's default ground at 1.16 (2026-12-21).
+    assert on_floor["foot_slip_speed_mean"] < 0.3  # m/s
+    # Measured: root 12.8 against 32.6 mm, MPJPE 27.9 against 47.0 mm (2026-12-21; with soft ankles
+    # the root's gap was 4 mm, and 2 mm was asserted).
+    assert on_floor["root_position_error_mean"] < on_zero["root_position_error_mean"] - 0.01  # m
+    assert on_floor["mpjpe_global"] < on_zero["mpjpe_global"] - 10.0  # mm
 
 
 def test_a_diverged_rollout_is_told_by_its_clock_and_its_warning_is_not_printed(capfd):

@@ -22,7 +22,9 @@ and changes only what tracking needs:
   first pose) is below it armature making up the difference: a rotor-like inertia that the
   controller's mass matrix includes. Light DoFs (fingers, the hands' and feet's twist axes, about
   1e-5 to 1e-3 kg m^2) driven by torques computed from the state at the step's start make an
-  explicit loop that a 2 ms step cannot keep stable; the armature slows them to what it can.
+  explicit loop that a 2 ms step cannot keep stable; the armature slows them to what it can. The
+  position servos' gains are computed for the raised inertia, so their stability cap no longer
+  leaves the light joints soft (the sampler's ankles: 5-68 N m/rad without, 346 with 0.04 kg m^2).
 
 Every actuator keeps its human-scale limit; nothing else pushes the body.
 """
@@ -210,7 +212,7 @@ def build_tracking_model(
     # and with sparse Jacobians a step of the 84-DoF CMU humanoid takes about a third less time.
     spec.option.jacobian = mujoco.mjtJacobian.mjJAC_DENSE if actuators == "motor" else mujoco.mjtJacobian.mjJAC_SPARSE
     if actuators == "position":
-        _add_position_servos(spec, humanoid, motion, spec.option.timestep)
+        _add_position_servos(spec, humanoid, motion, spec.option.timestep, min_inertia)
     if residual:
         _add_residual_motors(spec, humanoid)
     tracking = _record(humanoid, spec.compile(), steps, welded, welded_rotations, actuators)
@@ -238,9 +240,11 @@ def _first_pose_inertia(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
     return np.diag(full)
 
 
-def _add_position_servos(spec: mujoco.MjSpec, humanoid: Humanoid, motion: Motion, timestep: float) -> None:
-    """Three position servos per ball joint, acting on the rotation vector's components (MuJoCo's ball-joint length)."""
-    inertia = _first_pose_inertia(humanoid.model, motion_to_qpos(motion[:1], humanoid)[0])
+def _add_position_servos(spec: mujoco.MjSpec, humanoid: Humanoid, motion: Motion, timestep: float, min_inertia: float) -> None:
+    """Three position servos per ball joint, acting on the rotation vector's components (MuJoCo's
+    ball-joint length), with the gains of each DoF's inertia raised to ``min_inertia`` by armature."""
+    # A DoF's diagonal of the mass matrix is its subtree's inertia about it, whatever is welded below.
+    inertia = np.maximum(_first_pose_inertia(humanoid.model, motion_to_qpos(motion[:1], humanoid)[0]), min_inertia)
     stiffness, damping = servo_gains(inertia, humanoid.torque_limits, timestep)
     base = humanoid.model
     for joint in spec.joints:

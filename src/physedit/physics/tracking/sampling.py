@@ -72,6 +72,11 @@ TRUNK_SEGMENTS = ("lower_trunk", "middle_trunk", "upper_trunk")
 #: Simulation step aimed at [s]: two steps per 120 fps frame, which halves the rollouts' cost and
 #: tracked the same test walks with as small an error as the 2 ms step of the other controllers.
 SAMPLER_TIMESTEP = 0.004
+#: Inertia floor of the plant's joint DoFs [kg m^2], made up by armature: with the servos' gains
+#: computed for it, the ankles, neck, forearm twists and hands, light (0.2-8 g m^2) and so capped
+#: soft (1-68 N m/rad), get the stiffness the rest of the body has (120-346 N m/rad), and the body
+#: can stand on its ankles instead of balancing by stepping.
+SAMPLER_MIN_INERTIA = 0.04
 _STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
 #: A sole point of a foot in a step pushes when at most this far above the surface [m] (the check's).
 SUPPORT_DISTANCE = 0.10
@@ -86,7 +91,9 @@ class SamplerSettings:
     """Search settings of the sampler.
 
     Attributes:
-        samples: Rollouts per window (256: with fewer, the plant on firm feet kept fewer walks up).
+        samples: Rollouts per window (128: on the stiff plant four test walks read 34.2 mm on
+            average against 31.2 with 256, in half the time; 32 with a beam of 2 ran at about
+            half real time, 52.5 mm).
         beam: States kept after each window.
         window: Window length [s].
         lookahead: Nominal control simulated after the window to judge it [s].
@@ -104,7 +111,7 @@ class SamplerSettings:
             only when every such search falls, so a motion the body can perform alone is charged none.
     """
 
-    samples: int = 256
+    samples: int = 128
     beam: int = 4
     window: float = 0.1
     lookahead: float = 0.3

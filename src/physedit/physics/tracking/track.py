@@ -27,7 +27,7 @@ from physedit.physics.tracking.model import DEFAULT_TIMESTEP, build_tracking_mod
 from physedit.physics.tracking.reference import DEFAULT_LOWPASS_HZ, build_reference
 from physedit.physics.tracking.export import simulated_motion
 from physedit.physics.tracking.result import TrackResult
-from physedit.physics.tracking.sampling import SAMPLER_TIMESTEP, SamplerSettings, run_sampler
+from physedit.physics.tracking.sampling import SAMPLER_MIN_INERTIA, SAMPLER_TIMESTEP, SamplerSettings, run_sampler
 from physedit.physics.tracking.foot_reference import build_foot_reference
 from physedit.physics.tracking.qp import MIN_INERTIA, QPGains, TaskSpaceController
 from physedit.physics.tracking.servo import InverseDynamicsServo, ServoGains
@@ -93,7 +93,8 @@ def track(
     freeze = finger_joints(humanoid) + toe_joints(humanoid) if sampling else ()
     tracking = build_tracking_model(
         humanoid, motion, terrain, actuators=actuators, residual=residual, timestep=timestep, weld=weld,
-        freeze=freeze, min_inertia=MIN_INERTIA if controller == "qp" else 0.0, firm_contacts=sampling,
+        freeze=freeze, min_inertia={"qp": MIN_INERTIA, "sampling": SAMPLER_MIN_INERTIA}.get(controller, 0.0),
+        firm_contacts=sampling,
     )
     reference = build_reference(motion, tracking, lowpass_hz)
     detector = FallDetector(tracking)
