@@ -28,7 +28,7 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("clip", help="BVH file")
     parser.add_argument("--terrain", help=TERRAIN_HELP)
-    parser.add_argument("--controller", choices=CONTROLLERS, default="sampling", help="sampling (window search, about 0.05-0.1x real time: the one that keeps walks up; the default), qp (task-space QP with contact forces) or servo (joint-space inverse dynamics): both faster than real time, but they fall on most walks")
+    parser.add_argument("--controller", choices=CONTROLLERS, default="sampling", help="sampling (window search, about 0.1-0.3x real time: the one that keeps walks up; the default), qp (task-space QP with contact forces) or servo (joint-space inverse dynamics): both about real time, but they fall on most walks")
     parser.add_argument("--residual", action="store_true", help="allow a root residual wrench (sampling only) and report the help needed")
     parser.add_argument("--seed", type=int, default=0, help="seed of the sampler's random offsets (default 0)")
     parser.add_argument(
