@@ -44,7 +44,7 @@ from __future__ import annotations
 import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Iterator
+from typing import Callable, Iterator
 
 import mujoco
 import numpy as np
@@ -367,25 +367,25 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         at_end = np.array([
             evaluator.cost(s[window_end], frame1) if sound else 2 * FALLEN for s, sound in zip(states, sound_at_end)
         ])
-        # The records are checked for falls at every frame, so the search checks the window's frames too.
-        fell_within = np.array([
-            sound and any(evaluator.fallen(s[row], frame0 + k + 1) for k, row in enumerate(frame_rows[:-1]))
-            for s, sound in zip(states, sound_at_end)
-        ], dtype=bool)
-        at_end[fell_within] += FALLEN
         ahead = np.array([
             evaluator.cost(s[-1], frame2) if frame2 > frame1 and sound else 0.0 for s, sound in zip(states, sound_ahead)
         ])
         ahead[~sound_ahead] = 2 * FALLEN
         rollouts += settings.samples
         diverged += int(np.count_nonzero(~sound_ahead))
-        costs = np.array([p.cost for p in parents]) + at_end + ahead
+        inherited = np.array([p.cost for p in parents])
+        price = np.zeros(settings.samples)
         if helped:
             wrenches = controls[:, : window_end + 1, plan.tracking.residual_actuators]
-            costs += settings.residual_price * _help(wrenches, plan.help_scale)
-        path_fell = np.array([p.fell for p in parents]) | (at_end >= FALLEN)
-        # Paths that have not fallen first: a look-ahead's fall costs FALLEN too, and it is inherited.
-        order = np.lexsort((costs, path_fell))[: settings.beam]
+            price = settings.residual_price * _help(wrenches, plan.help_scale)
+        parent_fell = np.array([p.fell for p in parents])
+
+        # The records are checked for falls at every frame, so the search checks the window's frames
+        # too; the paths the ranking needs, not all.
+        def fell_within(i: int) -> bool:
+            return any(evaluator.fallen(states[i, row], frame0 + k + 1) for k, row in enumerate(frame_rows[:-1]))
+
+        order, costs, path_fell = _rank(inherited, at_end, ahead, price, parent_fell, settings.beam, fell_within)
         beam = [
             _Node(states[i, window_end], float(costs[i]), bool(path_fell[i]), parents[i],
                   states[i, frame_rows], controls[i, frame_rows])
@@ -396,6 +396,34 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         if stop_at_fall and all(node.fell for node in beam):
             break  # every surviving path has fallen, in this window or before
     return beam[0], rollouts, diverged
+
+
+def _rank(inherited: np.ndarray, at_end: np.ndarray, ahead: np.ndarray, price: np.ndarray, parent_fell: np.ndarray,
+          beam: int, fell_within: Callable[[int], bool]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The ``beam`` paths kept after a window, and every path's cost and whether it has fallen.
+
+    A path costs its parent's cost plus its window's (``at_end``: at the window's end), its
+    look-ahead's and its help's ``price`` (all shape (N,)). Paths that have not fallen come first
+    (a look-ahead's fall costs ``FALLEN`` too, and costs are inherited, so cost alone could prefer a
+    fallen path), then the cheapest. A fall inside the window (``fell_within(i)``: costly, a pose
+    per frame) adds ``FALLEN`` to the window's cost; it is asked, in order of cost, only of the paths
+    that could still be kept, which ranks as asking it of all.
+    """
+    at_end = at_end.copy()
+    fell = parent_fell | (at_end >= FALLEN)
+    standing = []
+    for i in np.argsort(np.where(fell, np.inf, inherited + at_end + ahead + price), kind="stable"):
+        if fell[i] or len(standing) == beam:
+            break
+        if fell_within(i):
+            at_end[i] += FALLEN
+            fell[i] = True
+        else:
+            standing.append(i)
+    costs = inherited + at_end + ahead + price
+    if len(standing) == beam:
+        return np.array(standing), costs, fell
+    return np.lexsort((costs, fell))[:beam], costs, fell
 
 
 def _controls(plan: _Plan, rng: np.random.Generator, helped: bool, survivors: int, start: int, window: int,
