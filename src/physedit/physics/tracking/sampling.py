@@ -383,7 +383,9 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         # The records are checked for falls at every frame, so the search checks the window's frames
         # too; the paths the ranking needs, not all.
         def fell_within(i: int) -> bool:
-            return any(evaluator.fallen(states[i, row], frame0 + k + 1) for k, row in enumerate(frame_rows[:-1]))
+            return bool(sound_at_end[i]) and any(
+                evaluator.fallen(states[i, row], frame0 + k + 1) for k, row in enumerate(frame_rows[:-1])
+            )
 
         order, costs, path_fell = _rank(inherited, at_end, ahead, price, parent_fell, settings.beam, fell_within)
         beam = [
@@ -406,23 +408,30 @@ def _rank(inherited: np.ndarray, at_end: np.ndarray, ahead: np.ndarray, price: n
     look-ahead's and its help's ``price`` (all shape (N,)). Paths that have not fallen come first
     (a look-ahead's fall costs ``FALLEN`` too, and costs are inherited, so cost alone could prefer a
     fallen path), then the cheapest. A fall inside the window (``fell_within(i)``: costly, a pose
-    per frame) adds ``FALLEN`` to the window's cost; it is asked, in order of cost, only of the paths
-    that could still be kept, which ranks as asking it of all.
+    per frame) adds ``FALLEN`` to the window's cost. It is asked, in order of cost, of the paths
+    standing so far until ``beam`` of them stand, and of all only when fewer do, which ranks as
+    asking it of all.
     """
     at_end = at_end.copy()
     fell = parent_fell | (at_end >= FALLEN)
+    asked = np.zeros(at_end.shape, dtype=bool)
     standing = []
     for i in np.argsort(np.where(fell, np.inf, inherited + at_end + ahead + price), kind="stable"):
         if fell[i] or len(standing) == beam:
             break
+        asked[i] = True
         if fell_within(i):
             at_end[i] += FALLEN
             fell[i] = True
         else:
             standing.append(i)
-    costs = inherited + at_end + ahead + price
     if len(standing) == beam:
-        return np.array(standing), costs, fell
+        return np.array(standing), inherited + at_end + ahead + price, fell
+    # Fallen paths fill the beam, the cheapest first, every fall inside their window priced.
+    for i in np.flatnonzero(~asked):
+        if fell_within(i):
+            at_end[i] += FALLEN
+    costs = inherited + at_end + ahead + price
     return np.lexsort((costs, fell))[:beam], costs, fell
 
 
