@@ -402,7 +402,8 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
 
 def _rank(inherited: np.ndarray, at_end: np.ndarray, ahead: np.ndarray, price: np.ndarray, parent_fell: np.ndarray,
           beam: int, fell_within: Callable[[int], bool]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The ``beam`` paths kept after a window, and every path's cost and whether it has fallen.
+    """The ``beam`` paths kept after a window, and each path's cost and whether it has fallen
+    (shape (N,); exact for the kept paths, while a path never asked may have fallen unseen).
 
     A path costs its parent's cost plus its window's (``at_end``: at the window's end), its
     look-ahead's and its help's ``price`` (all shape (N,)). Paths that have not fallen come first
