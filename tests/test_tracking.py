@@ -377,7 +377,7 @@ def test_a_diverged_rollout_is_told_by_its_clock_and_its_warning_is_not_printed(
 
 def test_the_search_ranks_paths_as_if_it_checked_every_window_for_falls_while_checking_fewer():
     rng = np.random.default_rng(0)
-    asked_in_all = checkable = 0
+    asked_in_all = 0
     for case in range(200):
         n, beam = 16, int(rng.integers(1, 6))
         inherited = np.where(rng.random(n) < 0.2, sampling.FALLEN, 0.0) + rng.random(n)

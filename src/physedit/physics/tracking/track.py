@@ -6,9 +6,10 @@ is driven by its own actuators only (human-scale limits), under gravity and cont
 0.1-0.3x real time) for a plant on firm feet with stiff servos: the only controller that keeps
 walks up, so the only one whose verdict on a walk means something. The fast ones, the ``qp``
 (task-space QP with contact forces, ``qp``) and the ``servo`` (inverse dynamics through the soft
-contacts, ``servo``), run at about real time but fall on most walks (docs/tracking.md). ``residual=True`` lets a root
-wrench help and reports how much help the motion needed: none when a search without help keeps the
-body up, else the help the sampler's search chose to take (it prices help).
+contacts, ``servo``), run at about real time but fall on most walks (docs/tracking.md).
+``residual=True`` lets a root wrench help and reports how much help the motion needed: none when a
+search without help keeps the body up, else the help the sampler's search chose to take (it prices
+help).
 """
 
 from __future__ import annotations
