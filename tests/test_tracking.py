@@ -12,6 +12,7 @@ import functools
 import os
 import tempfile
 from dataclasses import replace
+from types import SimpleNamespace
 
 import mujoco
 import numpy as np
@@ -407,6 +408,27 @@ def test_the_search_ranks_paths_as_if_it_checked_every_window_for_falls_while_ch
     asked = []
     sampling._rank(np.zeros(16), np.arange(16.0), np.zeros(16), np.zeros(16), np.zeros(16, bool), 4, lambda i: asked.append(i))
     assert asked == [0, 1, 2, 3]
+
+
+def test_each_survivors_rollouts_take_every_offset_scale_in_turn():
+    # 3 survivors, 12 rollouts: rollouts 0-2 keep the plain nominal; rollout i starts from survivor
+    # i % 3 with its offsets at sigma x scales[(i // 3) % 3], so every survivor gets every scale.
+    model = SimpleNamespace(nu=3)
+    tracking = SimpleNamespace(model=model, joint_actuators=np.array([0, 2]), residual_actuators=np.array([], dtype=int))
+    nominal = np.linspace(0.0, 1.0, 30).reshape(10, 3)
+    spread = np.array([0.1, 0.0, 0.2])
+
+    def controls(scales):
+        plan = SimpleNamespace(settings=SamplerSettings(samples=12, beam=3, sigma_scales=scales), tracking=tracking,
+                               nominal=nominal, spread=spread)
+        return sampling._controls(plan, np.random.default_rng(7), False, 3, 2, 4, 6)
+
+    plain, scaled = controls((1.0,)) - nominal[2:8], controls((1.0, 0.5, 0.25)) - nominal[2:8]
+    assert np.all(plain[:3] == 0.0) and np.all(plain[:, 4:] == 0.0) and np.all(plain[..., 1] == 0.0)
+    expected = np.repeat([1.0, 0.5, 0.25, 1.0], 3)[:, None]  # rollouts 0-2 are zero either way
+    np.testing.assert_allclose(scaled[:, :4, [0, 2]], plain[:, :4, [0, 2]] * expected[:, :, None], atol=1e-15)
+    with pytest.raises(ParameterError, match="sigma_scales"):
+        SamplerSettings(sigma_scales=(1.0, 0.0))
 
 
 def test_a_body_lying_face_down_fails_by_touching_the_ground():

@@ -9,7 +9,8 @@ contact-rich motion control"):
 
 - the clip is cut into windows of ``window`` seconds; ``beam`` simulated states survive each;
 - from the survivors, ``samples`` rollouts add Gaussian offsets (``sigma`` [rad], constant over the
-  window) to the targets of the legs (and ``trunk_sigma`` to the trunk's), one rollout per survivor
+  window) to the targets of the legs (and ``trunk_sigma`` to the trunk's; ``sigma_scales`` can scale
+  them in turn, to search each window both wide and close to the nominal), one rollout per survivor
   keeping the plain nominal;
 - each rollout runs the window plus ``lookahead`` seconds of nominal control; its cost is the
   tracking error at the window's end and at the lookahead's end (mean joint distance, centre of
@@ -98,6 +99,11 @@ class SamplerSettings:
         window: Window length [s].
         lookahead: Nominal control simulated after the window to judge it [s].
         sigma: Standard deviation of the target offsets of the legs' joints [rad].
+        sigma_scales: The rollouts' joint offsets are drawn at ``sigma`` (and ``trunk_sigma``)
+            times these scales in turn, every survivor's rollouts at each scale. (1, 0.5, 0.25)
+            holds the tests' standing pose with its feet sliding at 0.04-0.05 m/s against
+            0.08-0.13 and follows level walks closer, but loses more of the hard walks, so the
+            default keeps every rollout at 1 (docs/tracking.md, "Offset scales").
         trunk_sigma: Standard deviation of the target offsets of the trunk's joints [rad].
         threads: Rollout threads.
         com_weight: Weight of the centre of mass distance in the cost (per metre, like the joints').
@@ -116,6 +122,7 @@ class SamplerSettings:
     window: float = 0.1
     lookahead: float = 0.3
     sigma: float = 0.12
+    sigma_scales: tuple[float, ...] = (1.0,)
     trunk_sigma: float = 0.0
     threads: int = 2
     com_weight: float = 3.0
@@ -131,6 +138,8 @@ class SamplerSettings:
                 f"sampler needs samples >= beam >= 1 and threads >= 1, got {self.samples}, {self.beam}, {self.threads}"
             )
         nonnegative = (self.lookahead, self.sigma, self.trunk_sigma, self.restarts, self.residual_sigma, self.residual_price)
+        if not self.sigma_scales or min(self.sigma_scales) <= 0:
+            raise ParameterError(f"sampler sigma_scales must be one or more scales > 0, got {self.sigma_scales}")
         if not self.window > 0 or min(nonnegative) < 0:
             raise ParameterError(
                 f"sampler window must be > 0 s, lookahead, sigma, trunk_sigma, restarts, residual_sigma and residual_price >= 0, got {self}"
@@ -441,14 +450,16 @@ def _controls(plan: _Plan, rng: np.random.Generator, helped: bool, survivors: in
     """Shape (samples, count, nu): the rollouts' controls over ``count`` steps from step ``start``.
 
     The nominal, plus each rollout's offsets held over the first ``window`` steps; rollouts
-    0..survivors-1 (one per survivor) keep the plain nominal.
+    0..survivors-1 (one per survivor) keep the plain nominal. Rollout i starts from survivor
+    i % survivors, its joints' offsets at scale (i // survivors) of ``sigma_scales``, in turn.
     """
     samples, nu = plan.settings.samples, plan.tracking.model.nu
     joints, residual = plan.tracking.joint_actuators, plan.tracking.residual_actuators
     # The joints' offsets are drawn on their own, as in a model without residual motors: a search
     # without help draws the same offsets, and so tracks the same path, in either model.
     offsets = np.zeros((samples, nu))
-    offsets[:, joints] = rng.normal(0.0, 1.0, (samples, joints.size)) * plan.spread[joints]
+    scales = np.asarray(plan.settings.sigma_scales)[(np.arange(samples) // survivors) % len(plan.settings.sigma_scales)]
+    offsets[:, joints] = rng.normal(0.0, 1.0, (samples, joints.size)) * plan.spread[joints] * scales[:, None]
     controls = np.repeat(plan.nominal[start : start + count][None], samples, axis=0)
     if helped:
         # Half the rollouts get help: the least help, through their look-ahead too, with offsets on
