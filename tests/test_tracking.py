@@ -107,15 +107,16 @@ def test_position_servos_of_light_joints_are_as_stiff_as_their_raised_inertia_al
 def test_sampler_stands_still_on_its_ankles():
     # Before the servos' inertia floor the default sampler kept this pose up by stepping: 67.5 mm MPJPE,
     # the ankles moving 26 and 36 cm and one rising 15.5 cm (2026-12-21). Measured with the floor:
-    # 18.6 mm, slip 0.13 m/s, the ankles sliding 7.2 and 8.7 cm, rising at most 0.9 cm.
+    # 18.6 mm, slip 0.13 m/s, the ankles sliding 7.2 and 8.7 cm, rising at most 0.9 cm; with the
+    # blended rollouts too: 14.6 mm, slip 0.05 m/s, the ankles sliding 3.3 and 5.7 cm, rising 1.6 cm.
     motion = standing()
     result = track(motion, controller="sampling")
     assert result.fall is None
-    assert result["mpjpe_global"] < 30.0  # mm
-    assert result["foot_slip_speed_mean"] < 0.2  # m/s
+    assert result["mpjpe_global"] < 25.0  # mm
+    assert result["foot_slip_speed_mean"] < 0.1  # m/s
     ankles = [foot.ankle for foot in walk_humanoid().feet]
     moved = forward_kinematics(result.motion)[:, ankles] - forward_kinematics(motion)[:1, ankles]
-    assert np.linalg.norm(moved[..., :2], axis=2).max() < 0.12  # m
+    assert np.linalg.norm(moved[..., :2], axis=2).max() < 0.09  # m
     assert moved[..., 2].max() < 0.03  # m: no step
 
 
@@ -190,7 +191,8 @@ def test_reference_walking_into_the_ground_fails_at_half_a_metre(controller):
         # Each of the searches (the first and its restarts) stops soon after the fall.
         windows = int(np.ceil(0.9 / QUICK.window)) + 1
         assert motion.duration > 1.5 * windows * QUICK.window
-        assert result.meta["sampler"]["rollouts"] <= QUICK.samples * windows * (QUICK.restarts + 1)
+        per_window = QUICK.samples + QUICK.beam  # the rollouts and at most one blend per survivor
+        assert result.meta["sampler"]["rollouts"] <= per_window * windows * (QUICK.restarts + 1)
 
 
 def test_residual_mode_holds_a_hovering_body_with_its_weight():
@@ -337,7 +339,9 @@ def test_sampler_tracks_a_captured_walk_to_its_end():
     assert result["tracked_share"] == 1.0
     assert result["mpjpe_global"] < 80.0  # mm
     search = result.meta["sampler"]
-    assert search["rollouts"] == SamplerSettings().samples * 29 and search["restart"] == 0  # 29 windows of 0.1 s in 2.85 s, once
+    # 29 windows of 0.1 s in 2.85 s, searched once: each window's rollouts and at most one blend per survivor.
+    settings = SamplerSettings()
+    assert settings.samples * 29 < search["rollouts"] <= (settings.samples + settings.beam) * 29 and search["restart"] == 0
     assert "unstable" not in printed  # diverged rollouts are counted, not printed
     # The plant's fingers and toes are frozen.
     assert set(result.meta["welded_joints"]) >= {"LeftFingerBase", "LThumb", "RightHandIndex1", "LeftToeBase", "RightToeBase"}
@@ -429,6 +433,20 @@ def test_each_survivors_rollouts_take_every_offset_scale_in_turn():
     np.testing.assert_allclose(scaled[:, :4, [0, 2]], plain[:, :4, [0, 2]] * expected[:, :, None], atol=1e-15)
     with pytest.raises(ParameterError, match="sigma_scales"):
         SamplerSettings(sigma_scales=(1.0, 0.0))
+
+
+def test_each_survivor_blends_its_standing_rollouts_controls_by_their_costs():
+    first, second, third = object(), object(), object()  # survivors, told apart by identity
+    parents = [first, second, third, first, second, third, first]
+    controls = np.arange(7.0)[:, None, None] * np.ones((7, 2, 3))
+    temperature = 0.05
+    # first: rollouts 0, 3, 6 cost 0, T ln 2 and a fall; second: 1 and 4 stand; third: 5 alone stands.
+    costs = np.array([0.0, 0.3, sampling.FALLEN, temperature * np.log(2.0), 0.3, 0.1, sampling.FALLEN + 0.1])
+    blends = sampling._blends(parents, controls, costs, temperature)
+    assert [parent for parent, _ in blends] == [first, second]
+    np.testing.assert_allclose(blends[0][1], (2.0 * 0.0 + 1.0 * 3.0) / 3.0 * np.ones((2, 3)))  # weights 2 : 1
+    np.testing.assert_allclose(blends[1][1], 2.5 * np.ones((2, 3)))  # equal costs, equal weights
+    assert sampling._blends(parents, controls, costs, 0.0) == []
 
 
 def test_a_body_lying_face_down_fails_by_touching_the_ground():

@@ -61,7 +61,8 @@ def test_samples_sets_the_samplers_rollouts_per_window(standing_clip, tmp_path):
     report = tmp_path / "m.json"
     assert main(["track", str(standing_clip), "--samples", "8", "--quiet", "--json", str(report)]) == 0
     search = json.loads(report.read_text())["meta"]["sampler"]
-    assert search["rollouts"] == 8 * 10 and search["restart"] == 0  # 120 frames: 10 windows of 12 frames, once
+    # 120 frames: 10 windows of 12 frames, searched once; each window's 8 and at most one blend per survivor (4).
+    assert 8 * 10 < search["rollouts"] <= (8 + 4) * 10 and search["restart"] == 0
 
 
 def test_bad_input_exits_two(tmp_path, standing_clip, capsys):

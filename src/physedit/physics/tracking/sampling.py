@@ -17,6 +17,9 @@ contact-rich motion control"):
   mass distance, root orientation angle), plus ``FALLEN`` if the state falls by any of the
   fall detector's rules (deviation, a body other than the feet and hands on the ground, root drop)
   at any frame of the window or at the lookahead's end;
+- each survivor also tries the blend of its rollouts' controls weighted by exp(-cost /
+  ``blend_temperature``) (MPPI's update, Williams et al. 2016): one more rollout, ranked with the
+  sampled ones;
 - the ``beam`` cheapest paths are kept, those that have not fallen (in a window, not a look-ahead)
   first, and the first of them after the last window is the search's result;
 - a search that falls starts again from the first frame with the next seed, ``restarts`` times at
@@ -100,15 +103,20 @@ class SamplerSettings:
         lookahead: Nominal control simulated after the window to judge it [s].
         sigma: Standard deviation of the target offsets of the legs' joints [rad].
         sigma_scales: The rollouts' joint offsets are drawn at ``sigma`` (and ``trunk_sigma``)
-            times these scales in turn, every survivor's rollouts at each scale. (1, 0.5, 0.25)
-            holds the tests' standing pose with its feet sliding at 0.04-0.05 m/s against
-            0.08-0.13 and follows level walks closer, but loses more of the hard walks, so the
-            default keeps every rollout at 1 (docs/tracking.md, "Offset scales").
+            times these scales in turn, every survivor's rollouts at each scale. Without the
+            blends, (1, 0.5, 0.25) held the tests' standing pose with its feet sliding at
+            0.04-0.05 m/s against 0.08-0.13 and followed level walks closer, but lost more of the
+            hard walks, so the default keeps every rollout at 1 (docs/tracking.md, "Offset scales").
         trunk_sigma: Standard deviation of the target offsets of the trunk's joints [rad].
         threads: Rollout threads.
         com_weight: Weight of the centre of mass distance in the cost (per metre, like the joints').
         rotation_weight: Weight of the root orientation angle [1/rad, in metres of joint distance].
         restarts: Searches started again from the first frame with the next seed when one falls.
+        blend_temperature: Each window, every survivor also tries the blend of its rollouts'
+            controls weighted by exp(-(cost - least cost) / blend_temperature) (MPPI, Williams et
+            al. 2016; cost in the cost's metres of joint distance); 0: no blends. With 0.05 the 13
+            clips and the standing pose read 26.3-26.4 mm against 29.4-32.6 at the median over
+            seeds 0-2 (docs/tracking.md, "Blended rollouts").
         residual_sigma: With the root residual motors (residual mode): standard deviation of their
             offsets, as a share of body weight for the forces (of body weight x height for the moments).
         residual_price: Cost of the help a window applies (its mean force in body weights plus its
@@ -128,6 +136,7 @@ class SamplerSettings:
     com_weight: float = 3.0
     rotation_weight: float = 0.3
     restarts: int = 2
+    blend_temperature: float = 0.05
     residual_sigma: float = 0.02
     residual_price: float = 0.3
     unaided_first: bool = True
@@ -137,12 +146,13 @@ class SamplerSettings:
             raise ParameterError(
                 f"sampler needs samples >= beam >= 1 and threads >= 1, got {self.samples}, {self.beam}, {self.threads}"
             )
-        nonnegative = (self.lookahead, self.sigma, self.trunk_sigma, self.restarts, self.residual_sigma, self.residual_price)
+        nonnegative = (self.lookahead, self.sigma, self.trunk_sigma, self.restarts, self.residual_sigma, self.residual_price,
+                       self.blend_temperature)
         if not self.sigma_scales or min(self.sigma_scales) <= 0:
             raise ParameterError(f"sampler sigma_scales must be one or more scales > 0, got {self.sigma_scales}")
         if not self.window > 0 or min(nonnegative) < 0:
             raise ParameterError(
-                f"sampler window must be > 0 s, lookahead, sigma, trunk_sigma, restarts, residual_sigma and residual_price >= 0, got {self}"
+                f"sampler window must be > 0 s, lookahead, sigma, trunk_sigma, restarts, residual_sigma, residual_price and blend_temperature >= 0, got {self}"
             )
 
 
@@ -352,7 +362,7 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
             helped: bool, progress: Progress | None, stop_at_fall: bool) -> tuple[_Node, int, int]:
     """One window-by-window search from ``first``, offering help if ``helped``; returns the best
     path's last node, the rollouts simulated and how many diverged."""
-    settings, model, evaluator = plan.settings, plan.tracking.model, plan.evaluator
+    settings, evaluator = plan.settings, plan.evaluator
     steps = plan.tracking.frame_steps
     last_frame = plan.reference.num_frames - 1
     beam = [first]
@@ -363,30 +373,21 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         count = (frame2 - frame0) * steps
         parents = [beam[i % len(beam)] for i in range(settings.samples)]
         controls = _controls(plan, rng, helped, len(beam), frame0 * steps, (frame1 - frame0) * steps, count)
-        states, _ = pool.rollout(
-            model, datas, np.array([p.state for p in parents]), controls,
-            initial_warmstart=np.zeros((settings.samples, model.nv)),
-        )
         window_end = (frame1 - frame0) * steps - 1
-        start_time = np.array([p.state[0] for p in parents])
-        sound_at_end = _clock_kept(states[:, window_end, 0], start_time, window_end + 1, model.opt.timestep)
-        sound_ahead = _clock_kept(states[:, -1, 0], start_time, count, model.opt.timestep)
-        frame_rows = np.arange(1, frame1 - frame0 + 1) * steps - 1
-        # A diverged rollout's states are MuJoCo's reset, not the body's: it is priced, not evaluated.
-        at_end = np.array([
-            evaluator.cost(s[window_end], frame1) if sound else 2 * FALLEN for s, sound in zip(states, sound_at_end)
-        ])
-        ahead = np.array([
-            evaluator.cost(s[-1], frame2) if frame2 > frame1 and sound else 0.0 for s, sound in zip(states, sound_ahead)
-        ])
-        ahead[~sound_ahead] = 2 * FALLEN
-        rollouts += settings.samples
+        simulated = _simulate(plan, pool, datas, parents, controls, window_end, frame1, frame2)
+        states, sound_at_end, sound_ahead, at_end, ahead = simulated
+        costs = at_end + ahead + _price(plan, controls, window_end, helped)
+        blended = _blends(parents, controls, costs, settings.blend_temperature)
+        if blended:
+            more_parents, more_controls = zip(*blended)
+            more = _simulate(plan, pool, datas, list(more_parents), np.array(more_controls), window_end, frame1, frame2)
+            parents, controls = parents + list(more_parents), np.concatenate([controls, more_controls])
+            states, sound_at_end, sound_ahead, at_end, ahead = (np.concatenate(both) for both in zip(simulated, more))
+        rollouts += len(parents)
         diverged += int(np.count_nonzero(~sound_ahead))
+        frame_rows = np.arange(1, frame1 - frame0 + 1) * steps - 1
         inherited = np.array([p.cost for p in parents])
-        price = np.zeros(settings.samples)
-        if helped:
-            wrenches = controls[:, : window_end + 1, plan.tracking.residual_actuators]
-            price = settings.residual_price * _help(wrenches, plan.help_scale)
+        price = _price(plan, controls, window_end, helped)
         parent_fell = np.array([p.fell for p in parents])
 
         # The records are checked for falls at every frame, so the search checks the window's frames
@@ -407,6 +408,54 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         if stop_at_fall and all(node.fell for node in beam):
             break  # every surviving path has fallen, in this window or before
     return beam[0], rollouts, diverged
+
+
+def _simulate(plan: _Plan, pool: rollout.Rollout, datas: list, parents: list, controls: np.ndarray, window_end: int,
+              frame1: int, frame2: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Roll ``controls`` (N, steps, nu) out from the ``parents``' states; returns the states (N,
+    steps, nstate), which rollouts stayed sound to the window's end (step ``window_end``, reference
+    frame ``frame1``) and to the look-ahead's, and their costs there (frame ``frame2``; 0 when
+    there is no look-ahead). A diverged rollout's states are MuJoCo's reset, not the body's: it is
+    priced 2 x FALLEN, not evaluated."""
+    model, evaluator = plan.tracking.model, plan.evaluator
+    states, _ = pool.rollout(
+        model, datas, np.array([p.state for p in parents]), controls, initial_warmstart=np.zeros((len(parents), model.nv)),
+    )
+    start_time = np.array([p.state[0] for p in parents])
+    sound_at_end = _clock_kept(states[:, window_end, 0], start_time, window_end + 1, model.opt.timestep)
+    sound_ahead = _clock_kept(states[:, -1, 0], start_time, controls.shape[1], model.opt.timestep)
+    at_end = np.array([
+        evaluator.cost(s[window_end], frame1) if sound else 2 * FALLEN for s, sound in zip(states, sound_at_end)
+    ])
+    ahead = np.array([
+        evaluator.cost(s[-1], frame2) if frame2 > frame1 and sound else 0.0 for s, sound in zip(states, sound_ahead)
+    ])
+    ahead[~sound_ahead] = 2 * FALLEN
+    return states, sound_at_end, sound_ahead, at_end, ahead
+
+
+def _price(plan: _Plan, controls: np.ndarray, window_end: int, helped: bool) -> np.ndarray:
+    """Shape (N,): the price of the help the rollouts' ``controls`` apply in the window (0 without help)."""
+    if not helped:
+        return np.zeros(len(controls))
+    wrenches = controls[:, : window_end + 1, plan.tracking.residual_actuators]
+    return plan.settings.residual_price * _help(wrenches, plan.help_scale)
+
+
+def _blends(parents: list, controls: np.ndarray, costs: np.ndarray, temperature: float) -> list:
+    """(parent, control) pairs: for each parent with two or more rollouts that have not fallen,
+    the blend of their ``controls`` (N, steps, nu) weighted by exp(-(cost - least cost) /
+    ``temperature``) (MPPI, Williams et al. 2016), ``costs`` (N,) being the rollouts' window and
+    look-ahead costs; none when ``temperature`` is 0."""
+    if temperature <= 0:
+        return []
+    blends = []
+    for parent in dict.fromkeys(parents):
+        children = [i for i, p in enumerate(parents) if p is parent and costs[i] < FALLEN]
+        if len(children) >= 2:
+            weights = np.exp(-(costs[children] - costs[children].min()) / temperature)
+            blends.append((parent, np.tensordot(weights / weights.sum(), controls[children], axes=1)))
+    return blends
 
 
 def _rank(inherited: np.ndarray, at_end: np.ndarray, ahead: np.ndarray, price: np.ndarray, parent_fell: np.ndarray,
