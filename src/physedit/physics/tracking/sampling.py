@@ -376,18 +376,19 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         window_end = (frame1 - frame0) * steps - 1
         simulated = _simulate(plan, pool, datas, parents, controls, window_end, frame1, frame2)
         states, sound_at_end, sound_ahead, at_end, ahead = simulated
-        costs = at_end + ahead + _price(plan, controls, window_end, helped)
-        blended = _blends(parents, controls, costs, settings.blend_temperature)
+        price = _price(plan, controls, window_end, helped)
+        blended = _blends(parents, controls, at_end + ahead + price, settings.blend_temperature)
         if blended:
-            more_parents, more_controls = zip(*blended)
-            more = _simulate(plan, pool, datas, list(more_parents), np.array(more_controls), window_end, frame1, frame2)
-            parents, controls = parents + list(more_parents), np.concatenate([controls, more_controls])
+            more_parents = [parent for parent, _ in blended]
+            more_controls = np.array([control for _, control in blended])
+            more = _simulate(plan, pool, datas, more_parents, more_controls, window_end, frame1, frame2)
+            price = np.concatenate([price, _price(plan, more_controls, window_end, helped)])
+            parents, controls = parents + more_parents, np.concatenate([controls, more_controls])
             states, sound_at_end, sound_ahead, at_end, ahead = (np.concatenate(both) for both in zip(simulated, more))
         rollouts += len(parents)
         diverged += int(np.count_nonzero(~sound_ahead))
         frame_rows = np.arange(1, frame1 - frame0 + 1) * steps - 1
         inherited = np.array([p.cost for p in parents])
-        price = _price(plan, controls, window_end, helped)
         parent_fell = np.array([p.fell for p in parents])
 
         # The records are checked for falls at every frame, so the search checks the window's frames
