@@ -413,8 +413,8 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
 
 def _simulate(plan: _Plan, pool: rollout.Rollout, datas: list, parents: list, controls: np.ndarray, window_end: int,
               frame1: int, frame2: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Roll ``controls`` (N, steps, nu) out from the ``parents``' states; returns the states (N,
-    steps, nstate), which rollouts stayed sound to the window's end (step ``window_end``, reference
+    """Roll ``controls`` (N, steps, nu) out from the ``parents``' states; returns the states up to
+    the window's end (N, window_end + 1, nstate: all the search keeps), which rollouts stayed sound to the window's end (step ``window_end``, reference
     frame ``frame1``) and to the look-ahead's, and their costs there (frame ``frame2``; 0 when
     there is no look-ahead). A diverged rollout's states are MuJoCo's reset, not the body's: it is
     priced 2 x FALLEN, not evaluated."""
@@ -432,7 +432,7 @@ def _simulate(plan: _Plan, pool: rollout.Rollout, datas: list, parents: list, co
         evaluator.cost(s[-1], frame2) if frame2 > frame1 and sound else 0.0 for s, sound in zip(states, sound_ahead)
     ])
     ahead[~sound_ahead] = 2 * FALLEN
-    return states, sound_at_end, sound_ahead, at_end, ahead
+    return states[:, : window_end + 1], sound_at_end, sound_ahead, at_end, ahead
 
 
 def _price(plan: _Plan, controls: np.ndarray, window_end: int, helped: bool) -> np.ndarray:
