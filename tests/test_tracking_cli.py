@@ -11,7 +11,7 @@ from physics_samples import shifted, standing, walk
 
 from physedit.cli.main import main
 from physedit.motion import read_bvh, write_bvh
-from physedit.physics.tracking import TRACK_SPECS
+from physedit.physics.tracking import TRACK_SPECS, SamplerSettings
 from physedit.reports import SCHEMA_VERSION
 
 
@@ -63,6 +63,17 @@ def test_samples_sets_the_samplers_rollouts_per_window(standing_clip, tmp_path):
     search = json.loads(report.read_text())["meta"]["sampler"]
     # 120 frames: 10 windows of 12 frames, searched once; each window's 8 and at most one blend per survivor (4).
     assert 8 * 10 < search["rollouts"] <= (8 + 4) * 10 and search["restart"] == 0
+    assert search["settings"]["samples"] == 8 and search["settings"]["lookahead"] == SamplerSettings.lookahead
+
+
+def test_lookahead_sets_the_samplers_look_ahead_and_changes_its_search(standing_clip, tmp_path):
+    reports = [tmp_path / "short.json", tmp_path / "long.json"]
+    for lookahead, report in zip(["0.05", "0.5"], reports):
+        assert main(["track", str(standing_clip), "--samples", "8", "--lookahead", lookahead, "--quiet", "--json", str(report)]) == 0
+    short, long = (json.loads(report.read_text()) for report in reports)
+    assert short["meta"]["sampler"]["settings"]["lookahead"] == 0.05 and long["meta"]["sampler"]["settings"]["lookahead"] == 0.5
+    # The same seed's offsets, judged over other horizons, keep other paths.
+    assert short["metrics"]["mpjpe_global"]["value"] != long["metrics"]["mpjpe_global"]["value"]
 
 
 def test_bad_input_exits_two(tmp_path, standing_clip, capsys):
@@ -72,4 +83,5 @@ def test_bad_input_exits_two(tmp_path, standing_clip, capsys):
     assert main(["track", str(standing_clip), "--controller", "qp", "--residual"]) == 2
     assert main(["track", str(standing_clip), "--controller", "servo", "--residual"]) == 2
     assert main(["track", str(standing_clip), "--samples", "2"]) == 2  # fewer than the beam of 4
+    assert main(["track", str(standing_clip), "--lookahead", "-0.1"]) == 2
     assert "physedit: error:" in capsys.readouterr().err

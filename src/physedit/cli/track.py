@@ -36,6 +36,12 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
         help=f"the sampler's rollouts per window (default {SamplerSettings.samples}); fewer run faster and keep fewer "
         "walks up (docs/tracking.md)",
     )
+    parser.add_argument(
+        "--lookahead", type=float, default=SamplerSettings.lookahead, metavar="S",
+        help=f"seconds the sampler simulates after each window to judge it (default {SamplerSettings.lookahead}); "
+        "longer keeps more walks up but follows them less closely: --samples 32 --lookahead 0.5 is the fastest "
+        "setting that kept every benchmark clip and walk up (docs/tracking.md)",
+    )
     parser.add_argument("-o", "--output", metavar="SIM.bvh", help="write the simulated motion (same skeleton) as BVH")
     parser.add_argument("--json", metavar="M.json", help="write the metrics as JSON")
     parser.add_argument("--junit", metavar="J.xml", help="write JUnit XML, one test case per metric")
@@ -79,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
     if args.output and os.path.exists(args.output) and os.path.samefile(args.output, args.clip):
         raise ParameterError(f"-o {args.output} is the input clip; write the simulated motion elsewhere")
     resolve_track_thresholds(thresholds)  # a misspelt metric fails before the clip is read
-    sampler = SamplerSettings(samples=args.samples)  # and so do bad sampler settings
+    sampler = SamplerSettings(samples=args.samples, lookahead=args.lookahead)  # and so do bad sampler settings
     motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis)
     terrain = load_terrain_argument(args.terrain, motion) if args.terrain else None
     bar = None if args.quiet else ProgressBar(f"tracking ({args.controller})")

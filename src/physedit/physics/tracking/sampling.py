@@ -100,7 +100,9 @@ class SamplerSettings:
             half real time, 52.5 mm).
         beam: States kept after each window.
         window: Window length [s].
-        lookahead: Nominal control simulated after the window to judge it [s].
+        lookahead: Nominal control simulated after the window to judge it [s] (0.5 kept more
+            searches up than 0.3 but followed the clips less closely: 32.4 against 26.4 mm with 128
+            rollouts; docs/tracking.md, "A longer look-ahead").
         sigma: Standard deviation of the target offsets of the legs' joints [rad].
         sigma_scales: The rollouts' joint offsets are drawn at ``sigma`` (and ``trunk_sigma``)
             times these scales in turn, every survivor's rollouts at each scale. Without the

@@ -15,6 +15,7 @@ help).
 from __future__ import annotations
 
 import time
+from dataclasses import asdict
 
 from threadpoolctl import threadpool_limits
 
@@ -82,6 +83,7 @@ def track(
     if residual and controller != "sampling":
         raise ParameterError(f"the residual mode runs with the sampling controller, not {controller}")
     started = time.perf_counter()
+    sampler = sampler or SamplerSettings()
     humanoid = humanoid or build_humanoid(motion.skeleton, body_mass)
     actuators = "position" if controller == "sampling" else "motor"
     if timestep is None:
@@ -109,7 +111,7 @@ def track(
         recording, fall = run_servo(servo, detector, progress, stop_at_fall)
     else:
         recording, fall, search = run_sampler(
-            tracking, reference, detector, sampler or SamplerSettings(), seed, progress, stop_at_fall, terrain
+            tracking, reference, detector, sampler, seed, progress, stop_at_fall, terrain
         )
     simulated = time.perf_counter()
     metrics, series = track_metrics(recording, reference, fall, residual, thresholds)
@@ -131,7 +133,7 @@ def track(
         "real_time_factor": sim_seconds / (simulated - built) if simulated > built else float("inf"),
         "sampler": None if controller != "sampling" else {
             "rollouts": search.rollouts, "diverged_rollouts": search.diverged, "restart": search.restart,
-            "helped": search.helped,
+            "helped": search.helped, "settings": asdict(sampler),
         },
         "seconds": {"setup": built - started, "simulation": simulated - built, "metrics": time.perf_counter() - simulated},
     }
