@@ -70,10 +70,10 @@ def test_lookahead_sets_the_samplers_look_ahead_and_changes_its_search(standing_
     reports = [tmp_path / "short.json", tmp_path / "long.json"]
     for lookahead, report in zip(["0.05", "0.5"], reports):
         assert main(["track", str(standing_clip), "--samples", "8", "--lookahead", lookahead, "--quiet", "--json", str(report)]) == 0
-    short, long = (json.loads(report.read_text()) for report in reports)
-    assert short["meta"]["sampler"]["settings"]["lookahead"] == 0.05 and long["meta"]["sampler"]["settings"]["lookahead"] == 0.5
+    near, far = (json.loads(report.read_text()) for report in reports)
+    assert near["meta"]["sampler"]["settings"]["lookahead"] == 0.05 and far["meta"]["sampler"]["settings"]["lookahead"] == 0.5
     # The same seed's offsets, judged over other horizons, keep other paths.
-    assert short["metrics"]["mpjpe_global"]["value"] != long["metrics"]["mpjpe_global"]["value"]
+    assert near["metrics"]["mpjpe_global"]["value"] != far["metrics"]["mpjpe_global"]["value"]
 
 
 def test_bad_input_exits_two(tmp_path, standing_clip, capsys):

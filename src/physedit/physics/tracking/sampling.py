@@ -416,10 +416,10 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
 def _simulate(plan: _Plan, pool: rollout.Rollout, datas: list, parents: list, controls: np.ndarray, window_end: int,
               frame1: int, frame2: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Roll ``controls`` (N, steps, nu) out from the ``parents``' states; returns the states up to
-    the window's end (N, window_end + 1, nstate: all the search keeps), which rollouts stayed sound to the window's end (step ``window_end``, reference
-    frame ``frame1``) and to the look-ahead's, and their costs there (frame ``frame2``; 0 when
-    there is no look-ahead). A diverged rollout's states are MuJoCo's reset, not the body's: it is
-    priced 2 x FALLEN, not evaluated."""
+    the window's end (N, window_end + 1, nstate: all the search keeps), which rollouts stayed sound
+    to the window's end (step ``window_end``, reference frame ``frame1``) and to the look-ahead's,
+    and their costs there (frame ``frame2``; 0 when there is no look-ahead). A diverged rollout's
+    states are MuJoCo's reset, not the body's: it is priced 2 x FALLEN, not evaluated."""
     model, evaluator = plan.tracking.model, plan.evaluator
     states, _ = pool.rollout(
         model, datas, np.array([p.state for p in parents]), controls, initial_warmstart=np.zeros((len(parents), model.nv)),
