@@ -435,6 +435,22 @@ def test_each_survivors_rollouts_take_every_offset_scale_in_turn():
         SamplerSettings(sigma_scales=(1.0, 0.0))
 
 
+def test_offsets_go_to_the_hips_and_ankles_and_to_the_knees_only_with_knee_sigma():
+    humanoid = walk_humanoid()
+    names, segments = humanoid.skeleton.joint_names, humanoid.segmentation.segments
+
+    def spread(**settings):
+        return dict(zip(names, sampling.joint_spread(SamplerSettings(**settings), list(segments))))
+
+    plain, with_knees = spread(), spread(knee_sigma=0.05, trunk_sigma=0.02)
+    assert plain["LeftUpLeg"] == plain["RightUpLeg"] == plain["LeftFoot"] == plain["RightFoot"] == 0.12
+    assert plain["LeftLeg"] == plain["RightLeg"] == plain["Spine"] == plain["LeftArm"] == 0.0
+    assert with_knees["LeftLeg"] == with_knees["RightLeg"] == 0.05 and with_knees["LeftUpLeg"] == 0.12
+    assert with_knees["Spine"] == 0.02 and with_knees["LeftArm"] == 0.0
+    with pytest.raises(ParameterError, match="knee_sigma"):
+        SamplerSettings(knee_sigma=-0.1)
+
+
 def test_each_survivor_blends_its_standing_rollouts_controls_by_their_costs():
     first, second, third = object(), object(), object()  # survivors, told apart by identity
     parents = [first, second, third, first, second, third, first]

@@ -76,6 +76,16 @@ def test_lookahead_sets_the_samplers_look_ahead_and_changes_its_search(standing_
     assert near["metrics"]["mpjpe_global"]["value"] != far["metrics"]["mpjpe_global"]["value"]
 
 
+def test_knee_sigma_puts_offsets_on_the_knees_and_changes_the_search(standing_clip, tmp_path):
+    reports = [tmp_path / "hips_ankles.json", tmp_path / "knees.json"]
+    for knee_sigma, report in zip(["0", "0.12"], reports):
+        assert main(["track", str(standing_clip), "--samples", "8", "--knee-sigma", knee_sigma, "--quiet", "--json", str(report)]) == 0
+    without, with_knees = (json.loads(report.read_text()) for report in reports)
+    assert without["meta"]["sampler"]["settings"]["knee_sigma"] == 0.0
+    assert with_knees["meta"]["sampler"]["settings"]["knee_sigma"] == 0.12
+    assert without["metrics"]["mpjpe_global"]["value"] != with_knees["metrics"]["mpjpe_global"]["value"]
+
+
 def test_bad_input_exits_two(tmp_path, standing_clip, capsys):
     assert main(["track", str(tmp_path / "missing.bvh")]) == 2
     assert main(["track", str(standing_clip), "--threshold", "nonsense=1"]) == 2
@@ -84,4 +94,5 @@ def test_bad_input_exits_two(tmp_path, standing_clip, capsys):
     assert main(["track", str(standing_clip), "--controller", "servo", "--residual"]) == 2
     assert main(["track", str(standing_clip), "--samples", "2"]) == 2  # fewer than the beam of 4
     assert main(["track", str(standing_clip), "--lookahead", "-0.1"]) == 2
+    assert main(["track", str(standing_clip), "--knee-sigma", "-0.1"]) == 2
     assert "physedit: error:" in capsys.readouterr().err

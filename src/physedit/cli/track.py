@@ -39,8 +39,13 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--lookahead", type=float, default=SamplerSettings.lookahead, metavar="S",
         help=f"seconds the sampler simulates after each window to judge it (default {SamplerSettings.lookahead}); "
-        "longer keeps more walks up but follows them less closely: --samples 32 --lookahead 0.5 is the fastest "
-        "setting that kept every benchmark clip and walk up (docs/tracking.md)",
+        "longer keeps more walks up but follows them less closely: --samples 32 --lookahead 0.5 --knee-sigma 0.12 "
+        "is the fastest setting that kept every benchmark clip and walk up (docs/tracking.md)",
+    )
+    parser.add_argument(
+        "--knee-sigma", type=float, default=SamplerSettings.knee_sigma, metavar="RAD",
+        help=f"spread of the sampler's offsets on the knees (default {SamplerSettings.knee_sigma}: none, the feet "
+        "slide less); 0.12 keeps more walks up with 64 rollouts or fewer (docs/tracking.md)",
     )
     parser.add_argument("-o", "--output", metavar="SIM.bvh", help="write the simulated motion (same skeleton) as BVH")
     parser.add_argument("--json", metavar="M.json", help="write the metrics as JSON")
@@ -85,7 +90,8 @@ def run(args: argparse.Namespace) -> int:
     if args.output and os.path.exists(args.output) and os.path.samefile(args.output, args.clip):
         raise ParameterError(f"-o {args.output} is the input clip; write the simulated motion elsewhere")
     resolve_track_thresholds(thresholds)  # a misspelt metric fails before the clip is read
-    sampler = SamplerSettings(samples=args.samples, lookahead=args.lookahead)  # and so do bad sampler settings
+    # Bad sampler settings fail before the clip is read too.
+    sampler = SamplerSettings(samples=args.samples, lookahead=args.lookahead, knee_sigma=args.knee_sigma)
     motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis)
     terrain = load_terrain_argument(args.terrain, motion) if args.terrain else None
     bar = None if args.quiet else ProgressBar(f"tracking ({args.controller})")

@@ -9,9 +9,9 @@ contact-rich motion control"):
 
 - the clip is cut into windows of ``window`` seconds; ``beam`` simulated states survive each;
 - from the survivors, ``samples`` rollouts add Gaussian offsets (``sigma`` [rad], constant over the
-  window) to the targets of the legs (and ``trunk_sigma`` to the trunk's; ``sigma_scales`` can scale
-  them in turn, to search each window both wide and close to the nominal), one rollout per survivor
-  keeping the plain nominal;
+  window) to the targets of the hips and ankles (``knee_sigma`` to the knees', ``trunk_sigma`` to
+  the trunk's; ``sigma_scales`` can scale them in turn, to search each window both wide and close
+  to the nominal), one rollout per survivor keeping the plain nominal;
 - each rollout runs the window plus ``lookahead`` seconds of nominal control; its cost is the
   tracking error at the window's end and at the lookahead's end (mean joint distance, centre of
   mass distance, root orientation angle), plus ``FALLEN`` if the state falls by any of the
@@ -67,8 +67,10 @@ from physedit.physics.tracking.reference import Reference
 from physedit.physics.tracking.model import TrackingModel
 from physedit.physics.tracking.simulate import Progress, initial_state
 
-#: Segments whose joints get sampled offsets of ``SamplerSettings.sigma``.
-LEG_SEGMENTS = ("thigh", "shank", "foot")
+#: Segments whose joints get sampled offsets of ``SamplerSettings.sigma``: the hips' and the ankles'.
+SAMPLED_SEGMENTS = ("thigh", "foot")
+#: Segments whose joints get sampled offsets of ``SamplerSettings.knee_sigma``: the knees'.
+KNEE_SEGMENTS = ("shank",)
 #: Segments whose joints get sampled offsets of ``SamplerSettings.trunk_sigma`` (none by default:
 #: offsets of 0.12 rad there kept the same walks up but tilted the upper body, and the
 #: root-relative MPJPE rose by 4-36 mm on 4 test walks).
@@ -103,12 +105,18 @@ class SamplerSettings:
         lookahead: Nominal control simulated after the window to judge it [s] (0.5 kept more
             searches up than 0.3 but followed the clips less closely: 32.4 against 26.4 mm with 128
             rollouts; docs/tracking.md, "A longer look-ahead").
-        sigma: Standard deviation of the target offsets of the legs' joints [rad].
-        sigma_scales: The rollouts' joint offsets are drawn at ``sigma`` (and ``trunk_sigma``)
-            times these scales in turn, every survivor's rollouts at each scale. Without the
-            blends, (1, 0.5, 0.25) held the tests' standing pose with its feet sliding at
-            0.04-0.05 m/s against 0.08-0.13 and followed level walks closer, but lost more of the
-            hard walks, so the default keeps every rollout at 1 (docs/tracking.md, "Offset scales").
+        sigma: Standard deviation of the target offsets of the hips and ankles [rad].
+        sigma_scales: The rollouts' joint offsets are drawn at ``sigma`` (``knee_sigma``,
+            ``trunk_sigma``) times these scales in turn, every survivor's rollouts at each scale.
+            Without the blends, (1, 0.5, 0.25) held the tests' standing pose with its feet sliding
+            at 0.04-0.05 m/s against 0.08-0.13 and followed level walks closer, but lost more of
+            the hard walks, so the default keeps every rollout at 1 (docs/tracking.md, "Offset
+            scales").
+        knee_sigma: Standard deviation of the target offsets of the knees [rad]. The knees are
+            ball joints here, whose twist and varus the reference barely turns; with offsets of
+            0.12 on them (the default before 2026-12-22) the feet slid 0.20 against 0.11 m/s at
+            the median on the 13 clips, but with 64 rollouts or fewer more searches stayed up
+            (docs/tracking.md, "Offsets without the knees").
         trunk_sigma: Standard deviation of the target offsets of the trunk's joints [rad].
         threads: Rollout threads.
         com_weight: Weight of the centre of mass distance in the cost (per metre, like the joints').
@@ -133,6 +141,7 @@ class SamplerSettings:
     lookahead: float = 0.3
     sigma: float = 0.12
     sigma_scales: tuple[float, ...] = (1.0,)
+    knee_sigma: float = 0.0
     trunk_sigma: float = 0.0
     threads: int = 2
     com_weight: float = 3.0
@@ -148,13 +157,13 @@ class SamplerSettings:
             raise ParameterError(
                 f"sampler needs samples >= beam >= 1 and threads >= 1, got {self.samples}, {self.beam}, {self.threads}"
             )
-        nonnegative = (self.lookahead, self.sigma, self.trunk_sigma, self.restarts, self.residual_sigma, self.residual_price,
-                       self.blend_temperature)
+        nonnegative = (self.lookahead, self.sigma, self.knee_sigma, self.trunk_sigma, self.restarts, self.residual_sigma,
+                       self.residual_price, self.blend_temperature)
         if not self.sigma_scales or min(self.sigma_scales) <= 0:
             raise ParameterError(f"sampler sigma_scales must be one or more scales > 0, got {self.sigma_scales}")
         if not self.window > 0 or min(nonnegative) < 0:
             raise ParameterError(
-                f"sampler window must be > 0 s, lookahead, sigma, trunk_sigma, restarts, residual_sigma, residual_price and blend_temperature >= 0, got {self}"
+                f"sampler window must be > 0 s, lookahead, sigma, knee_sigma, trunk_sigma, restarts, residual_sigma, residual_price and blend_temperature >= 0, got {self}"
             )
 
 
@@ -284,6 +293,16 @@ class _Evaluator:
         return data.xpos[self.tracking.body_ids]
 
 
+def joint_spread(settings: SamplerSettings, segments: list[str]) -> np.ndarray:
+    """Shape (len(segments),): the standard deviation [rad] of the offsets of the actuators whose
+    joints move these segments."""
+    return (
+        settings.sigma * np.isin(segments, SAMPLED_SEGMENTS)
+        + settings.knee_sigma * np.isin(segments, KNEE_SEGMENTS)
+        + settings.trunk_sigma * np.isin(segments, TRUNK_SEGMENTS)
+    )
+
+
 def run_sampler(
     tracking: TrackingModel, reference: Reference, detector: FallDetector, settings: SamplerSettings, seed: int,
     progress: Progress | None = None, stop_at_fall: bool = True, terrain: object | None = None,
@@ -303,7 +322,7 @@ def run_sampler(
     segments = [tracking.humanoid.segmentation.segments[_joint_of(model, tracking, a)] for a in range(model.nu)]
     fps = reference.motion.fps
     dynamics = reference_dynamics(tracking, reference, terrain)
-    spread = settings.sigma * np.isin(segments, LEG_SEGMENTS) + settings.trunk_sigma * np.isin(segments, TRUNK_SEGMENTS)
+    spread = joint_spread(settings, segments)
     residual = tracking.residual_actuators
     weight = tracking.humanoid.body_mass * float(np.linalg.norm(model.opt.gravity))
     help_scale = 1.0 / (weight * np.array([1.0, 1.0, 1.0] + [tracking.humanoid.height] * 3))
