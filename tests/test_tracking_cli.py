@@ -66,24 +66,17 @@ def test_samples_sets_the_samplers_rollouts_per_window(standing_clip, tmp_path):
     assert search["settings"]["samples"] == 8 and search["settings"]["lookahead"] == SamplerSettings.lookahead
 
 
-def test_lookahead_sets_the_samplers_look_ahead_and_changes_its_search(standing_clip, tmp_path):
-    reports = [tmp_path / "short.json", tmp_path / "long.json"]
-    for lookahead, report in zip(["0.05", "0.5"], reports):
-        assert main(["track", str(standing_clip), "--samples", "8", "--lookahead", lookahead, "--quiet", "--json", str(report)]) == 0
-    near, far = (json.loads(report.read_text()) for report in reports)
-    assert near["meta"]["sampler"]["settings"]["lookahead"] == 0.05 and far["meta"]["sampler"]["settings"]["lookahead"] == 0.5
-    # The same seed's offsets, judged over other horizons, keep other paths.
-    assert near["metrics"]["mpjpe_global"]["value"] != far["metrics"]["mpjpe_global"]["value"]
-
-
-def test_knee_sigma_puts_offsets_on_the_knees_and_changes_the_search(standing_clip, tmp_path):
-    reports = [tmp_path / "hips_ankles.json", tmp_path / "knees.json"]
-    for knee_sigma, report in zip(["0", "0.12"], reports):
-        assert main(["track", str(standing_clip), "--samples", "8", "--knee-sigma", knee_sigma, "--quiet", "--json", str(report)]) == 0
-    without, with_knees = (json.loads(report.read_text()) for report in reports)
-    assert without["meta"]["sampler"]["settings"]["knee_sigma"] == 0.0
-    assert with_knees["meta"]["sampler"]["settings"]["knee_sigma"] == 0.12
-    assert without["metrics"]["mpjpe_global"]["value"] != with_knees["metrics"]["mpjpe_global"]["value"]
+@pytest.mark.parametrize("option, setting, values", [
+    ("--lookahead", "lookahead", (0.05, 0.5)),  # the same seed's offsets, judged over other horizons
+    ("--knee-sigma", "knee_sigma", (0.0, 0.12)),  # offsets on the hips and ankles, then on the knees too
+])
+def test_a_sampler_option_is_recorded_and_changes_the_search(standing_clip, tmp_path, option, setting, values):
+    reports = [tmp_path / f"{value}.json" for value in values]
+    for value, report in zip(values, reports):
+        assert main(["track", str(standing_clip), "--samples", "8", option, str(value), "--quiet", "--json", str(report)]) == 0
+    first, second = (json.loads(report.read_text()) for report in reports)
+    assert [first["meta"]["sampler"]["settings"][setting], second["meta"]["sampler"]["settings"][setting]] == list(values)
+    assert first["metrics"]["mpjpe_global"]["value"] != second["metrics"]["mpjpe_global"]["value"]
 
 
 def test_bad_input_exits_two(tmp_path, standing_clip, capsys):
