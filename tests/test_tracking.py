@@ -447,7 +447,7 @@ def test_offsets_go_to_the_hips_and_ankles_and_to_the_knees_only_with_knee_sigma
     assert plain["LeftLeg"] == plain["RightLeg"] == plain["Spine"] == plain["LeftArm"] == 0.0
     assert with_knees["LeftLeg"] == with_knees["RightLeg"] == 0.05 and with_knees["LeftUpLeg"] == 0.12
     assert with_knees["Spine"] == 0.02 and with_knees["LeftArm"] == 0.0
-    with pytest.raises(ParameterError, match="knee_sigma"):
+    with pytest.raises(ParameterError, match=r"^sampler knee_sigma must be >= 0, got -0.1$"):
         SamplerSettings(knee_sigma=-0.1)
 
 
@@ -485,11 +485,12 @@ def test_bad_parameters_are_refused():
         track(standing(), controller="rl")
     with pytest.raises(ParameterError, match="residual mode"):
         track(standing()[:10], controller="servo", residual=True)
-    with pytest.raises(ParameterError, match="residual_sigma"):
+    # Each message names the settings that are wrong, and only those.
+    with pytest.raises(ParameterError, match=r"^sampler residual_sigma must be >= 0, got -0.01$"):
         SamplerSettings(residual_sigma=-0.01)
-    with pytest.raises(ParameterError, match="samples"):
+    with pytest.raises(ParameterError, match=r"samples >= beam .* got samples=2, beam=4, threads=2$"):
         SamplerSettings(samples=2, beam=4)
-    with pytest.raises(ParameterError, match="sigma"):
-        SamplerSettings(trunk_sigma=-0.1)
+    with pytest.raises(ParameterError, match=r"^sampler window must be > 0 s, got 0.0; trunk_sigma must be >= 0, got -0.1$"):
+        SamplerSettings(window=0.0, trunk_sigma=-0.1)
     with pytest.raises(ParameterError, match="tracking metric"):
         track(standing()[:10], thresholds={"mpjpe": 1.0})

@@ -90,6 +90,9 @@ SUPPORT_DISTANCE = 0.10
 SUPPORT_SPREAD_FRAMES = 6
 #: Cost added once a rollout's state has fallen (``failure.FallDetector``).
 FALLEN = 1e6
+#: ``SamplerSettings`` fields that must not be negative.
+_NONNEGATIVE = ("lookahead", "sigma", "knee_sigma", "trunk_sigma", "restarts", "residual_sigma", "residual_price",
+                "blend_temperature")
 
 
 @dataclass(frozen=True)
@@ -155,16 +158,14 @@ class SamplerSettings:
     def __post_init__(self) -> None:
         if self.samples < 1 or self.beam < 1 or self.samples < self.beam or self.threads < 1:
             raise ParameterError(
-                f"sampler needs samples >= beam >= 1 and threads >= 1, got {self.samples}, {self.beam}, {self.threads}"
+                f"sampler needs samples >= beam >= 1 and threads >= 1, got samples={self.samples}, beam={self.beam}, threads={self.threads}"
             )
-        nonnegative = (self.lookahead, self.sigma, self.knee_sigma, self.trunk_sigma, self.restarts, self.residual_sigma,
-                       self.residual_price, self.blend_temperature)
         if not self.sigma_scales or min(self.sigma_scales) <= 0:
             raise ParameterError(f"sampler sigma_scales must be one or more scales > 0, got {self.sigma_scales}")
-        if not self.window > 0 or min(nonnegative) < 0:
-            raise ParameterError(
-                f"sampler window must be > 0 s, lookahead, sigma, knee_sigma, trunk_sigma, restarts, residual_sigma, residual_price and blend_temperature >= 0, got {self}"
-            )
+        wrong = [] if self.window > 0 else [f"window must be > 0 s, got {self.window}"]
+        wrong += [f"{name} must be >= 0, got {getattr(self, name)}" for name in _NONNEGATIVE if getattr(self, name) < 0]
+        if wrong:
+            raise ParameterError("sampler " + "; ".join(wrong))
 
 
 @dataclass(frozen=True)
