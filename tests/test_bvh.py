@@ -369,6 +369,45 @@ def test_leading_zero_frames_are_skipped_with_a_warning(tmp_path):
     assert kept.num_frames == 38
 
 
+def _dropout_clip() -> np.ndarray:
+    """_tpose_clip's rows with file frames 10-19 holding frame 10, every channel: a capture dropout
+    (the root, moving 1 m/s, then jumps 10 frames' way from frame 19 to 20)."""
+    rows = _tpose_clip(0.0)
+    rows[11:20] = rows[10]
+    return rows
+
+
+def test_a_capture_dropout_is_interpolated_unless_kept(tmp_path):
+    original = _read_quiet(write_sample(tmp_path, "whole.bvh", bvh_text(_scaled_chain(0.01), [], _tpose_clip(0.0))))
+    path = write_sample(tmp_path, "dropout.bvh", bvh_text(_scaled_chain(0.01), [], _dropout_clip()))
+    with pytest.warns(PhyseditWarning, match=r"file frames 10-19 hold one pose, then the root moves 0.0833 m in one frame: 11-19 interpolated"):
+        motion = read_bvh(path)
+    assert [(f.first, f.last) for f in motion.filled_frames] == [(11, 19)]
+    held = slice(10, 19)  # file frames 11-19: the T-pose is dropped
+    # The root moved in a straight line at constant speed: the fill gives it back exactly.
+    np.testing.assert_allclose(motion.root_translation, original.root_translation, atol=1e-12)
+    # Each filled rotation lies on the shortest arc between the hold's first frame and the one after it.
+    before, after = motion.rotations_wxyz[9], motion.rotations_wxyz[19]
+    filled = motion.rotations_wxyz[held]
+    arc = rotations.angle_between(before, after)
+    np.testing.assert_allclose(rotations.angle_between(filled, before) + rotations.angle_between(filled, after), np.broadcast_to(arc, filled.shape[:2]), atol=1e-9)
+    assert np.all(rotations.angle_between(filled, before) > 0)
+    np.testing.assert_array_equal(motion.rotations_wxyz[20:], original.rotations_wxyz[20:])
+    kept = _read_quiet(path, keep_holds=True)
+    assert kept.filled_frames == ()
+    np.testing.assert_array_equal(kept.root_translation[held], np.broadcast_to(kept.root_translation[9], (9, 3)))
+
+
+def test_a_held_pose_the_motion_resumes_from_is_kept(tmp_path):
+    # An animator's hold: the pose stands for 10 frames, then the motion goes on at its pace.
+    rows = _tpose_clip(0.0)
+    rows = np.concatenate([rows[:11], np.repeat(rows[10:11], 9, axis=0), rows[11:31]])
+    path = write_sample(tmp_path, "hold.bvh", bvh_text(_scaled_chain(0.01), [], rows))
+    motion = _read_quiet(path)
+    assert motion.filled_frames == ()
+    np.testing.assert_array_equal(motion.root_translation[10:19], np.broadcast_to(motion.root_translation[9], (9, 3)))
+
+
 def test_more_rows_than_frames_reads_them_all_with_a_warning(tmp_path):
     rows = random_rows(MIXED, 4, seed=7)
     text = bvh_text(MIXED, MIXED_SITES, rows).replace("Frames: 4", "Frames: 3")

@@ -44,6 +44,7 @@ def test_info_json(capsys):
             "reason": "synthetic T-pose (near-rest rotations, discontinuous with the capture)",
         }
     ]
+    assert summary["filled_frames"] == []
 
 
 def test_info_options(capsys, tmp_path):

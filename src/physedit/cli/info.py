@@ -27,6 +27,9 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--keep-tpose", action="store_true", help="keep a synthetic T-pose in frame 0"
     )
+    parser.add_argument(
+        "--keep-holds", action="store_true", help="keep capture dropouts (a held pose, then a jump) as they are"
+    )
     parser.add_argument("--json", action="store_true", help="print JSON instead of text")
     parser.set_defaults(handler=run)
 
@@ -54,11 +57,16 @@ def clip_summary(motion: Motion) -> dict:
         "dropped_frames": [
             {"file_frame": d.file_frame, "reason": d.reason} for d in motion.dropped_frames
         ],
+        "filled_frames": [
+            {"first": f.first, "last": f.last, "reason": f.reason} for f in motion.filled_frames
+        ],
     }
 
 
 def run(args: argparse.Namespace) -> int:
-    motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis, keep_tpose=args.keep_tpose)
+    motion = read_bvh(
+        args.clip, unit=args.unit, up_axis=args.up_axis, keep_tpose=args.keep_tpose, keep_holds=args.keep_holds
+    )
     summary = clip_summary(motion)
     summary["unit_detected"] = args.unit is None
     if args.json:
@@ -72,6 +80,7 @@ def run(args: argparse.Namespace) -> int:
         ", ".join(f"frame {d['file_frame']} ({d['reason']})" for d in summary["dropped_frames"])
         or "nothing"
     )
+    filled = ", ".join(f"frames {f['first']}-{f['last']} ({f['reason']})" for f in summary["filled_frames"]) or "nothing"
     low, high = summary["root_height_range_m"]
     print(
         f"{summary['file']}\n"
@@ -82,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
         f"  height      {summary['height_m']:.2f} m (first frame, lowest to highest joint)\n"
         f"  root height {low:.2f}-{high:.2f} m\n"
         f"  walked      {summary['distance_walked_m']:.2f} m (root path on the ground plane)\n"
-        f"  dropped     {dropped}"
+        f"  dropped     {dropped}\n"
+        f"  filled      {filled}"
     )
     return 0

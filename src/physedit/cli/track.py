@@ -39,8 +39,8 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--lookahead", type=float, default=SamplerSettings.lookahead, metavar="S",
         help=f"seconds the sampler simulates after each window to judge it (default {SamplerSettings.lookahead}); "
-        "longer keeps more walks up but follows them less closely: --samples 32 --lookahead 0.5 --knee-sigma 0.12 "
-        "is the fastest setting that kept every benchmark clip and walk up (docs/tracking.md)",
+        "longer keeps more walks up but follows them less closely: --samples 32 --lookahead 0.5 is the fastest "
+        "setting that kept every benchmark clip and walk up (docs/tracking.md)",
     )
     parser.add_argument(
         "--knee-sigma", type=float, default=SamplerSettings.knee_sigma, metavar="RAD",

@@ -2,12 +2,13 @@
 
 from physedit.motion.bvh import read_bvh, write_bvh
 from physedit.motion.kinematics import WorldPoses, forward_kinematics, world_poses
-from physedit.motion.motion import DroppedFrame, Motion
+from physedit.motion.motion import DroppedFrame, FilledFrames, Motion
 from physedit.motion.skeleton import FileLayout, Skeleton
 
 __all__ = [
     "DroppedFrame",
     "FileLayout",
+    "FilledFrames",
     "Motion",
     "Skeleton",
     "WorldPoses",

@@ -1,4 +1,5 @@
-"""BVH files read into a Motion: metres, world Z up, the converter's synthetic frames dropped.
+"""BVH files read into a Motion: metres, world Z up, the converter's synthetic frames dropped,
+capture dropouts filled.
 
 BVH Euler angles are intrinsic and applied in channel order: channels "Zrotation Yrotation Xrotation"
 mean R = Rz @ Ry @ Rx. A joint's position channels replace its OFFSET as its local translation
@@ -19,7 +20,7 @@ import numpy as np
 from physedit.errors import InputFileError, ParameterError, PhyseditWarning
 from physedit.motion import rotations
 from physedit.motion.bvh_text import ParsedFile, ParsedJoint, parse_bvh_text
-from physedit.motion.motion import DroppedFrame, Motion
+from physedit.motion.motion import DroppedFrame, FilledFrames, Motion
 from physedit.motion.skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, FileLayout, Skeleton
 from physedit.motion.units import detect_unit, metres_per_unit
 
@@ -29,6 +30,15 @@ _Y_UP_TO_Z_UP = rotations.from_euler(np.array([90.0, 0.0, 0.0]), "XYZ", degrees=
 #: Largest rotation [deg] of any channel in a frame 0 that can be the converter's synthetic T-pose.
 _TPOSE_MAX_ANGLE = 30.0
 _GLITCH = "all-zero glitch frame before the capture"
+#: Fewest identical frames (every channel equal) that make a hold: captured frames never repeat
+#: exactly, as sensor noise moves every channel a little.
+HOLD_MIN_FRAMES = 3
+#: A hold is a capture dropout when the root's step out of it is more than this many times the
+#: clip's median moving step: the body went on while the file stood still (an animator's held pose
+#: resumes at the usual pace). CMU 03_02 holds 14 frames, then its root moves 11.4 cm in one frame
+#: (14 times the median step).
+HOLD_JUMP_RATIO = 3.0
+_DROPOUT = "capture dropout: the pose held, then the root jumped"
 
 
 def axis_rotation(up_axis: str) -> np.ndarray:
@@ -167,6 +177,43 @@ def _synthetic_frames(
     return dropped + [DroppedFrame(frame, _GLITCH) for frame in range(1, first_capture)]
 
 
+def _dropouts(rows: np.ndarray, root: np.ndarray) -> list[tuple[int, int]]:
+    """(first, last) frame pairs of the holds that are capture dropouts (``HOLD_MIN_FRAMES``,
+    ``HOLD_JUMP_RATIO``): ``rows`` (T, channels) the file's values, ``root`` (T, 3) the root [m]."""
+    repeats = np.all(rows[1:] == rows[:-1], axis=1)  # frame t + 1 repeats frame t
+    steps = np.linalg.norm(np.diff(root, axis=0), axis=1)
+    moving = steps[steps > 0]
+    if not repeats.any() or not moving.size:
+        return []
+    typical = float(np.median(moving))
+    edges = np.diff(np.concatenate([[0], repeats.astype(np.int8), [0]]))
+    holds = []
+    for start, stop in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
+        # frames start..stop are one pose; stop + 1, when there is one, leaves it
+        if stop - start + 1 >= HOLD_MIN_FRAMES and stop + 1 < len(rows) and steps[stop] > HOLD_JUMP_RATIO * typical:
+            holds.append((int(start), int(stop)))
+    return holds
+
+
+def _fill(
+    holds: list[tuple[int, int]], root: np.ndarray, local_q: np.ndarray, joint_translations: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Copies of the arrays with each hold's frames after its first interpolated toward the frame
+    that leaves it: the translations linearly, the rotations by slerp."""
+    root, local_q = root.copy(), local_q.copy()
+    joint_translations = None if joint_translations is None else joint_translations.copy()
+    for first, last in holds:
+        after = last + 1
+        fraction = np.arange(1, after - first) / (after - first)  # frames first + 1 .. last
+        frames = slice(first + 1, after)
+        root[frames] = root[first] + fraction[:, None] * (root[after] - root[first])
+        local_q[frames] = rotations.slerp(local_q[first][None], local_q[after][None], fraction[:, None])
+        if joint_translations is not None:
+            step = joint_translations[after] - joint_translations[first]
+            joint_translations[frames] = joint_translations[first] + fraction[:, None, None] * step
+    return root, local_q, joint_translations
+
+
 def _local_rotations(rows: np.ndarray, orders: list[tuple[str, list[int]]], axis_map) -> np.ndarray:
     """Shape (T, J, 4): local rotations in world axes, one batched Euler conversion per rotation order."""
     local_q = np.empty((rows.shape[0], len(orders), 4))
@@ -197,6 +244,7 @@ def read_bvh(
     unit: str | None = None,
     up_axis: str = "y",
     keep_tpose: bool = False,
+    keep_holds: bool = False,
 ) -> Motion:
     """Read a BVH file into a Motion in metres, world Z up.
 
@@ -207,9 +255,14 @@ def read_bvh(
         up_axis: "y" (BVH's convention, converted to Z up) or "z" for files that are Z up already.
         keep_tpose: Keep frame 0 even when it is a synthetic T-pose (leading all-zero frames after it
             are still dropped).
+        keep_holds: Keep capture dropouts as they are: a pose held for ``HOLD_MIN_FRAMES`` frames or
+            more, every channel equal, after which the root jumps by more than ``HOLD_JUMP_RATIO``
+            times its median step. By default the held frames after the first are interpolated
+            toward the frame that leaves the hold.
 
     Returns:
-        The motion; ``dropped_frames`` lists the file frames left out (also said in a PhyseditWarning).
+        The motion; ``dropped_frames`` lists the file frames left out, ``filled_frames`` those
+        interpolated (each also said in a PhyseditWarning).
 
     Raises:
         InputFileError: the file is missing or malformed (the message gives the line).
@@ -232,6 +285,7 @@ def read_bvh(
 
     orders = _rotation_columns(joints)
     rows = parsed.rows
+    file_frames = np.arange(len(rows))
     dropped = _synthetic_frames(rows, [c for _, cols in orders for c in cols], keep_tpose)
     if dropped:
         warnings.warn(
@@ -245,6 +299,7 @@ def read_bvh(
         rows = (
             rows[len(drop) :] if leading else np.delete(rows, drop, axis=0)
         )  # a view when leading
+        file_frames = np.delete(file_frames, drop)
     frames = rows.shape[0]
 
     offsets_file = np.array([j.offset for j in joints])
@@ -273,12 +328,24 @@ def read_bvh(
         ),
         layout=FileLayout(unit=unit, metres_per_unit=scale, up_axis=up_axis),
     )
+    root, local_q = translations[:, 0], _local_rotations(rows, orders, _axis_map(axis_q))
+    holds = [] if keep_holds else _dropouts(rows, root)
+    filled = tuple(FilledFrames(int(file_frames[a + 1]), int(file_frames[b]), _DROPOUT) for a, b in holds)
+    if holds:
+        root, local_q, joint_translations = _fill(holds, root, local_q, joint_translations)
+        said = "; ".join(
+            f"file frames {file_frames[a]}-{f.last} hold one pose, then the root moves"
+            f" {np.linalg.norm(root[b + 1] - root[a]):.3g} m in one frame: {f.first}-{f.last} interpolated"
+            for f, (a, b) in zip(filled, holds)
+        )
+        warnings.warn(f"{path}: {said} (a capture dropout)", PhyseditWarning, stacklevel=2)
     return Motion(
         skeleton=skeleton,
         fps=1.0 / parsed.frame_time,
-        root_translation=translations[:, 0],
-        rotations_wxyz=_local_rotations(rows, orders, _axis_map(axis_q)),
+        root_translation=root,
+        rotations_wxyz=local_q,
         joint_translations=joint_translations,
         dropped_frames=tuple(dropped),
+        filled_frames=filled,
         source=str(path),
     )

@@ -33,6 +33,16 @@ class DroppedFrame:
     reason: str
 
 
+@dataclass(frozen=True)
+class FilledFrames:
+    """Frames of the source file, ``first`` to ``last`` (file frame numbers, inclusive), that the
+    loader replaced by interpolating between their neighbours, and why."""
+
+    first: int
+    last: int
+    reason: str
+
+
 @dataclass(frozen=True, eq=False)
 class Motion:
     """An animation of one skeleton.
@@ -49,6 +59,7 @@ class Motion:
             offsets (a BVH file can store other values only for joints with position channels).
             None: every joint is at its rest offset.
         dropped_frames: What the loader left out of the source file.
+        filled_frames: What the loader interpolated over (capture dropouts).
         source: Path of the file the motion came from, if any.
     """
 
@@ -58,6 +69,7 @@ class Motion:
     rotations_wxyz: np.ndarray
     joint_translations: np.ndarray | None = None
     dropped_frames: tuple[DroppedFrame, ...] = field(default=())
+    filled_frames: tuple[FilledFrames, ...] = field(default=())
     source: str | None = None
 
     def __post_init__(self) -> None:

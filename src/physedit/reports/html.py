@@ -113,6 +113,10 @@ def inputs_section(comparison: Comparison, inputs: Mapping[str, object]) -> str:
             "frames dropped on load",
             ", ".join(f"{d.file_frame}: {d.reason}" for d in motion.dropped_frames) or "none",
         ),
+        (
+            "frames interpolated on load",
+            ", ".join(f"{f.first}-{f.last}: {f.reason}" for f in motion.filled_frames) or "none",
+        ),
         ("skeleton", f"{motion.skeleton.num_joints} joints, root {motion.skeleton.joint_names[0]}"),
         (
             "terrain",
