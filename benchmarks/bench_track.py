@@ -146,6 +146,7 @@ def main() -> None:
     parser.add_argument("--samples", type=int, help="the sampler's rollouts per window (default: SamplerSettings')")
     parser.add_argument("--beam", type=int, help="the sampler's states kept per window (default: SamplerSettings')")
     parser.add_argument("--restarts", type=int, help="the sampler's restarts after a fall (default: SamplerSettings')")
+    parser.add_argument("--window", type=float, help="the sampler's window [s] (default: SamplerSettings')")
     parser.add_argument("--lookahead", type=float, help="the sampler's look-ahead after each window [s] (default: SamplerSettings')")
     parser.add_argument("--knee-sigma", type=float, help="the sampler's offsets' spread on the knees [rad] (default: SamplerSettings')")
     parser.add_argument("--seeds", type=int, default=1, help="track with the sampler's seeds 0..N-1, one row each (default 1)")
@@ -154,7 +155,8 @@ def main() -> None:
         parser.error("--seeds must be at least 1")
     if args.residual and args.controllers != ["sampling"]:
         parser.error("--residual tracks with --controllers sampling alone")
-    chosen = {"samples": args.samples, "beam": args.beam, "restarts": args.restarts, "lookahead": args.lookahead, "knee_sigma": args.knee_sigma}
+    chosen = {"samples": args.samples, "beam": args.beam, "restarts": args.restarts, "window": args.window,
+              "lookahead": args.lookahead, "knee_sigma": args.knee_sigma}
     sampler = SamplerSettings(**{name: value for name, value in chosen.items() if value is not None})
     warnings.simplefilter("ignore", PhyseditWarning)
     print(f"load average at start: {os.getloadavg()}")

@@ -68,6 +68,7 @@ def test_samples_sets_the_samplers_rollouts_per_window(standing_clip, tmp_path):
 
 @pytest.mark.parametrize("option, setting, values", [
     ("--lookahead", "lookahead", (0.05, 0.5)),  # the same seed's offsets, judged over other horizons
+    ("--window", "window", (0.05, 0.2)),  # offsets held over 6 and 24 frames
     ("--knee-sigma", "knee_sigma", (0.0, 0.12)),  # offsets on the hips and ankles, then on the knees too
 ])
 def test_a_sampler_option_is_recorded_and_changes_the_search(standing_clip, tmp_path, option, setting, values):
@@ -87,5 +88,6 @@ def test_bad_input_exits_two(tmp_path, standing_clip, capsys):
     assert main(["track", str(standing_clip), "--controller", "servo", "--residual"]) == 2
     assert main(["track", str(standing_clip), "--samples", "2"]) == 2  # fewer than the beam of 4
     assert main(["track", str(standing_clip), "--lookahead", "-0.1"]) == 2
+    assert main(["track", str(standing_clip), "--window", "0"]) == 2
     assert main(["track", str(standing_clip), "--knee-sigma", "-0.1"]) == 2
     assert "physedit: error:" in capsys.readouterr().err

@@ -37,6 +37,12 @@ def add_parser(subcommands: argparse._SubParsersAction) -> None:
         "walks up (docs/tracking.md)",
     )
     parser.add_argument(
+        "--window", type=float, default=SamplerSettings.window, metavar="S",
+        help=f"seconds of each window the sampler searches (default {SamplerSettings.window}); longer runs faster "
+        "and follows the clip less closely: --samples 32 --window 0.15 --lookahead 0.4 --knee-sigma 0.12 tracked "
+        "every captured benchmark clip at about real time, at about twice the default's error (docs/tracking.md)",
+    )
+    parser.add_argument(
         "--lookahead", type=float, default=SamplerSettings.lookahead, metavar="S",
         help=f"seconds the sampler simulates after each window to judge it (default {SamplerSettings.lookahead}); "
         "longer keeps more walks up but follows them less closely: --samples 32 --lookahead 0.5 is the fastest "
@@ -91,7 +97,9 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"-o {args.output} is the input clip; write the simulated motion elsewhere")
     resolve_track_thresholds(thresholds)  # a misspelt metric fails before the clip is read
     # Bad sampler settings fail before the clip is read too.
-    sampler = SamplerSettings(samples=args.samples, lookahead=args.lookahead, knee_sigma=args.knee_sigma)
+    sampler = SamplerSettings(
+        samples=args.samples, window=args.window, lookahead=args.lookahead, knee_sigma=args.knee_sigma
+    )
     motion = read_bvh(args.clip, unit=args.unit, up_axis=args.up_axis)
     terrain = load_terrain_argument(args.terrain, motion) if args.terrain else None
     bar = None if args.quiet else ProgressBar(f"tracking ({args.controller})")
