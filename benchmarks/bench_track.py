@@ -9,7 +9,8 @@ the same run; the baseline is real time itself). Each clip is cut to its first -
 the run stays bounded on the shared 2-core machine; the load average is printed with the table
 because wall time follows it. The sampler's outcome on one clip is chaotic in its seed (and in any
 setting): a search that falls starts again with the next seed, up to SamplerSettings.restarts (2)
-times (--restarts N; the "why" column names the restart that gave a result); --seeds N tracks each
+times, the k-th from k x SamplerSettings.rewind (1 s) before the longest fall (--restarts N, --rewind
+S; the "why" column names the restart that gave a result and where it started); --seeds N tracks each
 clip with seeds 0..N-1, one row each (use --restarts 0 with it), so that the summary counts a share
 of searches.
 
@@ -30,7 +31,8 @@ first; "search with help" in the "why" column marks the clips it did not keep up
 
 Run: /work/venv/bin/python benchmarks/bench_track.py [--controllers qp servo sampling] [--max-seconds 6]
      [--terrains] [--skip-flat] [--z0] [--residual] [--walks 02_01-walk 07_01-walk 08_01-walk]
-     [--terrain-names NAME ...] [--clips NAME ...] [--samples N] [--beam N] [--restarts N] [--seeds N]
+     [--terrain-names NAME ...] [--clips NAME ...] [--samples N] [--beam N] [--restarts N] [--rewind S]
+     [--window S] [--lookahead S] [--knee-sigma RAD] [--seeds N]
 """
 
 from __future__ import annotations
@@ -94,7 +96,8 @@ def _restart_note(result) -> str:  # noqa: ANN001
     seed = result.meta["seed"] + search["restart"]
     if search["helped"]:
         return f"(search with help, seed {seed})"
-    return f"(restart {search['restart']}: seed {seed})" if search["restart"] else ""
+    start = search["restart_frame"] / result.motion.fps
+    return f"(restart {search['restart']}: seed {seed}, from {start:.2f} s)" if search["restart"] else ""
 
 
 def _print(rows: list[dict], title: str) -> None:
@@ -146,6 +149,7 @@ def main() -> None:
     parser.add_argument("--samples", type=int, help="the sampler's rollouts per window (default: SamplerSettings')")
     parser.add_argument("--beam", type=int, help="the sampler's states kept per window (default: SamplerSettings')")
     parser.add_argument("--restarts", type=int, help="the sampler's restarts after a fall (default: SamplerSettings')")
+    parser.add_argument("--rewind", type=float, help="seconds each restart goes back from the longest fall, k x this for the k-th; inf: from the first frame (default: SamplerSettings')")
     parser.add_argument("--window", type=float, help="the sampler's window [s] (default: SamplerSettings')")
     parser.add_argument("--lookahead", type=float, help="the sampler's look-ahead after each window [s] (default: SamplerSettings')")
     parser.add_argument("--knee-sigma", type=float, help="the sampler's offsets' spread on the knees [rad] (default: SamplerSettings')")
@@ -155,7 +159,7 @@ def main() -> None:
         parser.error("--seeds must be at least 1")
     if args.residual and args.controllers != ["sampling"]:
         parser.error("--residual tracks with --controllers sampling alone")
-    chosen = {"samples": args.samples, "beam": args.beam, "restarts": args.restarts, "window": args.window,
+    chosen = {"samples": args.samples, "beam": args.beam, "restarts": args.restarts, "rewind": args.rewind, "window": args.window,
               "lookahead": args.lookahead, "knee_sigma": args.knee_sigma}
     sampler = SamplerSettings(**{name: value for name, value in chosen.items() if value is not None})
     warnings.simplefilter("ignore", PhyseditWarning)

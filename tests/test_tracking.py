@@ -298,7 +298,7 @@ def test_same_seed_same_result_and_another_seed_differs():
 def test_a_search_that_falls_restarts_with_the_next_seed_and_keeps_the_longest():
     motion = sinking(standing())
     alone = [track(motion, controller="sampling", seed=5 + k, sampler=replace(QUICK, restarts=0)) for k in range(3)]
-    thrice = track(motion, controller="sampling", seed=5, sampler=QUICK)
+    thrice = track(motion, controller="sampling", seed=5, sampler=replace(QUICK, rewind=float("inf")))  # from the start
     assert alone[0].fall is not None and thrice.fall is not None  # no seed tracks the impossible
     assert QUICK.restarts == 2 and thrice.meta["sampler"]["rollouts"] > 2 * alone[0].meta["sampler"]["rollouts"]
     assert thrice["time_tracked"] >= alone[0]["time_tracked"]
@@ -306,6 +306,24 @@ def test_a_search_that_falls_restarts_with_the_next_seed_and_keeps_the_longest()
     chosen = alone[thrice.meta["sampler"]["restart"]]
     assert np.array_equal(chosen.motion.rotations_wxyz, thrice.motion.rotations_wxyz)
     assert chosen["time_tracked"] == max(result["time_tracked"] for result in alone)
+
+
+def test_a_restart_starts_on_the_longest_path_before_its_fall():
+    motion = sinking(standing())  # every search falls at frames 92-93 (0.77 s)
+    rewind = 0.2  # s: the k-th restart starts k x 0.2 s before the longest fall
+    first = track(motion, controller="sampling", seed=7, sampler=replace(QUICK, restarts=0))
+    result = track(motion, controller="sampling", seed=7, sampler=replace(QUICK, rewind=rewind))
+    search = result.meta["sampler"]
+    # Seed 9's search (the second restart) lasts longest; it started at the last window end (windows
+    # of 6 frames) at or before 2 x 0.2 s before the fall, on the first search's path.
+    window = round(QUICK.window * motion.fps)
+    assert search["restart"] == 2 and first.fall.frame == 92
+    assert search["restart_frame"] == 42 == window * ((first.fall.frame - 2 * rewind * motion.fps) // window)
+    head = slice(0, search["restart_frame"] + 1)
+    np.testing.assert_array_equal(result.motion.rotations_wxyz[head], first.motion.rotations_wxyz[head])
+    assert not np.array_equal(result.motion.rotations_wxyz[: result.fall.frame], first.motion.rotations_wxyz[: result.fall.frame])
+    # The restarts search only what comes after their start: fewer rollouts than three whole searches.
+    assert search["rollouts"] < 2.5 * first.meta["sampler"]["rollouts"]
 
 
 def test_sampler_holds_a_standing_pose():
@@ -492,5 +510,7 @@ def test_bad_parameters_are_refused():
         SamplerSettings(samples=2, beam=4)
     with pytest.raises(ParameterError, match=r"^sampler window must be > 0 s, got 0.0; trunk_sigma must be >= 0, got -0.1$"):
         SamplerSettings(window=0.0, trunk_sigma=-0.1)
+    with pytest.raises(ParameterError, match=r"^sampler rewind must be >= 0, got -1.0$"):
+        SamplerSettings(rewind=-1.0)
     with pytest.raises(ParameterError, match="tracking metric"):
         track(standing()[:10], thresholds={"mpjpe": 1.0})

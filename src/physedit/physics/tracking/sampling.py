@@ -22,8 +22,10 @@ contact-rich motion control"):
   sampled ones;
 - the ``beam`` cheapest paths are kept, those that have not fallen (in a window, not a look-ahead)
   first, and the first of them after the last window is the search's result;
-- a search that falls starts again from the first frame with the next seed, ``restarts`` times at
-  most; the first search that tracks the clip to its end, else the longest, is the result.
+- a search that falls starts again with the next seed, ``restarts`` times at most, ``rewind`` x k
+  seconds before the fall of the longest path so far on that path (k: the restart's number; from
+  the first frame when that is before it); the first search that tracks the clip to its end, else
+  the longest, is the result.
 
 With the root residual motors (residual mode) the help is searched too: in each window half the
 rollouts apply the reference's least help (the root residual of its inverse dynamics, through the
@@ -91,8 +93,8 @@ SUPPORT_SPREAD_FRAMES = 6
 #: Cost added once a rollout's state has fallen (``failure.FallDetector``).
 FALLEN = 1e6
 #: ``SamplerSettings`` fields that must not be negative.
-_NONNEGATIVE = ("lookahead", "sigma", "knee_sigma", "trunk_sigma", "restarts", "residual_sigma", "residual_price",
-                "blend_temperature")
+_NONNEGATIVE = ("lookahead", "sigma", "knee_sigma", "trunk_sigma", "restarts", "rewind", "residual_sigma",
+                "residual_price", "blend_temperature")
 
 
 @dataclass(frozen=True)
@@ -124,7 +126,12 @@ class SamplerSettings:
         threads: Rollout threads.
         com_weight: Weight of the centre of mass distance in the cost (per metre, like the joints').
         rotation_weight: Weight of the root orientation angle [1/rad, in metres of joint distance].
-        restarts: Searches started again from the first frame with the next seed when one falls.
+        restarts: Searches started again with the next seed when one falls.
+        rewind: The k-th restart starts k x this many seconds [s] before the fall of the longest
+            path so far, on that path, or from the first frame when that is before it (``inf``:
+            always from the first frame, as before 2026-12-22). 3 s kept the four long clips up,
+            09_12 and 03_03 in 0.70 and 0.73x the time; 1 s lost 03_03 (docs/tracking.md,
+            "Restarts from before the fall").
         blend_temperature: Each window, every survivor also tries the blend of its rollouts'
             controls weighted by exp(-(cost - least cost) / blend_temperature) (MPPI, Williams et
             al. 2016; cost in the cost's metres of joint distance); 0: no blends. With 0.05 the 13
@@ -150,6 +157,7 @@ class SamplerSettings:
     com_weight: float = 3.0
     rotation_weight: float = 0.3
     restarts: int = 2
+    rewind: float = 3.0
     blend_temperature: float = 0.05
     residual_sigma: float = 0.02
     residual_price: float = 0.3
@@ -176,12 +184,14 @@ class SamplerStats:
         rollouts: Rollouts simulated.
         diverged: Rollouts whose integration diverged (MuJoCo's "simulation is unstable" warning).
         restart: Which search gave the result (0: the first, with the run's seed; k: seed + k).
+        restart_frame: The reference frame that search started from (0 for a search from the start).
         helped: Whether that search offered help (residual mode; False for the searches without help).
     """
 
     rollouts: int
     diverged: int
     restart: int
+    restart_frame: int
     helped: bool
 
 
@@ -209,6 +219,7 @@ class _Node:
     """A survivor: its state at the window's end and the path that led there."""
 
     state: np.ndarray
+    frame: int  # the reference frame the state is at
     cost: float
     fell: bool  # the path to here has fallen (its windows, not a look-ahead)
     parent: "_Node | None"
@@ -341,7 +352,7 @@ def run_sampler(
     initial_state(start, model, reference)
     state = np.zeros(mujoco.mj_stateSize(model, _STATE))
     mujoco.mj_getState(model, start, state, _STATE)
-    first = _Node(state, 0.0, False, None, state[None], np.zeros((1, model.nu)))
+    first = _Node(state, 0, 0.0, False, None, state[None], np.zeros((1, model.nu)))
     datas = [mujoco.MjData(model) for _ in range(settings.threads)]
     restarts = range(settings.restarts + 1)
     searches = [(restart, bool(residual.size)) for restart in restarts]
@@ -349,19 +360,34 @@ def run_sampler(
         searches = [(restart, False) for restart in restarts] + searches
     rollouts = diverged = 0
     best = None
+    longest = {}  # with help or without: (frames lasted, last node) of the longest search so far
     with rollout.Rollout(nthread=settings.threads) as pool, _unstable_warnings_silenced():
         for restart, helped in searches:
             rng = np.random.default_rng(seed + restart)
-            end, simulated, unsound = _search(plan, pool, datas, first, rng, helped, progress, stop_at_fall)
+            start = first
+            if restart:
+                lasted, end = longest[helped]
+                start = _rewound(end, lasted - restart * settings.rewind * fps)
+            end, simulated, unsound = _search(plan, pool, datas, start, rng, helped, progress, stop_at_fall)
             rollouts, diverged = rollouts + simulated, diverged + unsound
             recording, fall = _record(tracking, reference, detector, end, stop_at_fall)
             lasted = recording.num_frames if fall is None else fall.frame
+            if helped not in longest or lasted > longest[helped][0]:
+                longest[helped] = (lasted, end)
             if best is None or lasted > best[0]:
-                best = (lasted, recording, fall, restart, helped)
+                best = (lasted, recording, fall, restart, start.frame, helped)
             if fall is None:
                 break
-    _, recording, fall, restart, helped = best
-    return recording, fall, SamplerStats(rollouts, diverged, restart, helped)
+    _, recording, fall, restart, restart_frame, helped = best
+    return recording, fall, SamplerStats(rollouts, diverged, restart, restart_frame, helped)
+
+
+def _rewound(node: _Node, frame: float) -> _Node:
+    """The node on ``node``'s path at its last window end at or before reference frame ``frame``
+    (the path's first node when ``frame`` is at or before it)."""
+    while node.parent is not None and node.frame > frame:
+        node = node.parent
+    return node
 
 
 @dataclass(frozen=True, eq=False)
@@ -382,14 +408,14 @@ class _Plan:
 
 def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: np.random.Generator,
             helped: bool, progress: Progress | None, stop_at_fall: bool) -> tuple[_Node, int, int]:
-    """One window-by-window search from ``first``, offering help if ``helped``; returns the best
-    path's last node, the rollouts simulated and how many diverged."""
+    """One window-by-window search from ``first`` (at its frame) to the clip's end, offering help if
+    ``helped``; returns the best path's last node, the rollouts simulated and how many diverged."""
     settings, evaluator = plan.settings, plan.evaluator
     steps = plan.tracking.frame_steps
     last_frame = plan.reference.num_frames - 1
     beam = [first]
     rollouts = diverged = 0
-    for frame0 in range(0, last_frame, plan.window):
+    for frame0 in range(first.frame, last_frame, plan.window):
         frame1 = min(frame0 + plan.window, last_frame)
         frame2 = min(frame1 + plan.lookahead, last_frame)
         count = (frame2 - frame0) * steps
@@ -422,7 +448,7 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
 
         order, costs, path_fell = _rank(inherited, at_end, ahead, price, parent_fell, settings.beam, fell_within)
         beam = [
-            _Node(states[i, window_end], float(costs[i]), bool(path_fell[i]), parents[i],
+            _Node(states[i, window_end], frame1, float(costs[i]), bool(path_fell[i]), parents[i],
                   states[i, frame_rows], controls[i, frame_rows])
             for i in order
         ]

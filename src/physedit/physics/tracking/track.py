@@ -133,6 +133,7 @@ def track(
         "real_time_factor": sim_seconds / (simulated - built) if simulated > built else float("inf"),
         "sampler": None if controller != "sampling" else {
             "rollouts": search.rollouts, "diverged_rollouts": search.diverged, "restart": search.restart,
+            "restart_frame": search.restart_frame,
             "helped": search.helped, "settings": asdict(sampler),
         },
         "seconds": {"setup": built - started, "simulation": simulated - built, "metrics": time.perf_counter() - simulated},
