@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import warnings
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -195,23 +196,18 @@ def _dropouts(rows: np.ndarray, root: np.ndarray) -> list[tuple[int, int]]:
     return holds
 
 
-def _fill(
-    holds: list[tuple[int, int]], root: np.ndarray, local_q: np.ndarray, joint_translations: np.ndarray | None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-    """Copies of the arrays with each hold's frames after its first interpolated toward the frame
-    that leaves it: the translations linearly, the rotations by slerp."""
-    root, local_q = root.copy(), local_q.copy()
-    joint_translations = None if joint_translations is None else joint_translations.copy()
+def _filled(motion: Motion, holds: list[tuple[int, int]]) -> Motion:
+    """``motion`` with each hold's frames after its first replaced by ``Motion.resample``'s
+    interpolation (linear translations, slerp rotations) toward the frame that leaves the hold."""
+    root, local_q = np.array(motion.root_translation), np.array(motion.rotations_wxyz)
+    joint_translations = None if motion.joint_translations is None else np.array(motion.joint_translations)
     for first, last in holds:
-        after = last + 1
-        fraction = np.arange(1, after - first) / (after - first)  # frames first + 1 .. last
-        frames = slice(first + 1, after)
-        root[frames] = root[first] + fraction[:, None] * (root[after] - root[first])
-        local_q[frames] = rotations.slerp(local_q[first][None], local_q[after][None], fraction[:, None])
+        span = slice(first, last + 2)
+        bridge = motion[first : last + 2 : last + 1 - first].resample(motion.fps)  # the hold's ends, refilled
+        root[span], local_q[span] = bridge.root_translation, bridge.rotations_wxyz
         if joint_translations is not None:
-            step = joint_translations[after] - joint_translations[first]
-            joint_translations[frames] = joint_translations[first] + fraction[:, None, None] * step
-    return root, local_q, joint_translations
+            joint_translations[span] = bridge.joint_translations
+    return motion.with_arrays(root_translation=root, rotations_wxyz=local_q, joint_translations=joint_translations)
 
 
 def _local_rotations(rows: np.ndarray, orders: list[tuple[str, list[int]]], axis_map) -> np.ndarray:
@@ -328,24 +324,24 @@ def read_bvh(
         ),
         layout=FileLayout(unit=unit, metres_per_unit=scale, up_axis=up_axis),
     )
-    root, local_q = translations[:, 0], _local_rotations(rows, orders, _axis_map(axis_q))
-    holds = [] if keep_holds else _dropouts(rows, root)
-    filled = tuple(FilledFrames(int(file_frames[a + 1]), int(file_frames[b]), _DROPOUT) for a, b in holds)
-    if holds:
-        root, local_q, joint_translations = _fill(holds, root, local_q, joint_translations)
-        said = "; ".join(
-            f"file frames {file_frames[a]}-{f.last} hold one pose, then the root moves"
-            f" {np.linalg.norm(root[b + 1] - root[a]):.3g} m in one frame: {f.first}-{f.last} interpolated"
-            for f, (a, b) in zip(filled, holds)
-        )
-        warnings.warn(f"{path}: {said} (a capture dropout)", PhyseditWarning, stacklevel=2)
-    return Motion(
+    motion = Motion(
         skeleton=skeleton,
         fps=1.0 / parsed.frame_time,
-        root_translation=root,
-        rotations_wxyz=local_q,
+        root_translation=translations[:, 0],
+        rotations_wxyz=_local_rotations(rows, orders, _axis_map(axis_q)),
         joint_translations=joint_translations,
         dropped_frames=tuple(dropped),
-        filled_frames=filled,
         source=str(path),
     )
+    holds = [] if keep_holds else _dropouts(rows, motion.root_translation)
+    if not holds:
+        return motion
+    filled = tuple(FilledFrames(int(file_frames[a + 1]), int(file_frames[b]), _DROPOUT) for a, b in holds)
+    root = motion.root_translation
+    said = "; ".join(
+        f"file frames {file_frames[a]}-{f.last} hold one pose, then the root moves"
+        f" {np.linalg.norm(root[b + 1] - root[a]):.3g} m in one frame: {f.first}-{f.last} interpolated"
+        for f, (a, b) in zip(filled, holds)
+    )
+    warnings.warn(f"{path}: {said} (a capture dropout)", PhyseditWarning, stacklevel=2)
+    return replace(_filled(motion, holds), filled_frames=filled)
