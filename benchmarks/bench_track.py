@@ -9,7 +9,7 @@ the same run; the baseline is real time itself). Each clip is cut to its first -
 the run stays bounded on the shared 2-core machine; the load average is printed with the table
 because wall time follows it. The sampler's outcome on one clip is chaotic in its seed (and in any
 setting): a search that falls starts again with the next seed, up to SamplerSettings.restarts (2)
-times, the k-th from k x SamplerSettings.rewind (1 s) before the longest fall (--restarts N, --rewind
+times, the k-th from k x SamplerSettings.rewind (3 s) before the longest fall (--restarts N, --rewind
 S; the "why" column names the restart that gave a result and where it started); --seeds N tracks each
 clip with seeds 0..N-1, one row each (use --restarts 0 with it), so that the summary counts a share
 of searches.
