@@ -321,8 +321,9 @@ def run_sampler(
 ) -> tuple[Recording, Fall | None, SamplerStats]:
     """Search the clip window by window; returns the records of the best path, its first fall and the search's stats.
 
-    A search that falls starts again from the first frame with the next seed, up to
-    ``settings.restarts`` times (seeds ``seed``, ``seed + 1``, ...); the first search that tracks
+    A search that falls starts again with the next seed, up to ``settings.restarts`` times (seeds
+    ``seed``, ``seed + 1``, ...), the k-th ``settings.rewind`` x k seconds before the fall of the
+    longest path of its mode so far, on that path; the first search that tracks
     the clip to its end, else the one that lasted longest, is the result. In residual mode these
     searches offer help, and with ``settings.unaided_first`` the same searches without help come
     before them. ``terrain`` (None: the plane z = 0) is where the feedforward's
