@@ -465,7 +465,7 @@ def test_offsets_go_to_the_hips_and_ankles_and_to_the_knees_only_with_knee_sigma
     assert plain["LeftLeg"] == plain["RightLeg"] == plain["Spine"] == plain["LeftArm"] == 0.0
     assert with_knees["LeftLeg"] == with_knees["RightLeg"] == 0.05 and with_knees["LeftUpLeg"] == 0.12
     assert with_knees["Spine"] == 0.02 and with_knees["LeftArm"] == 0.0
-    with pytest.raises(ParameterError, match=r"^sampler knee_sigma must be >= 0, got -0.1$"):
+    with pytest.raises(ParameterError, match=r"^sampler knee_sigma must be a finite number >= 0, got -0.1$"):
         SamplerSettings(knee_sigma=-0.1)
 
 
@@ -504,13 +504,21 @@ def test_bad_parameters_are_refused():
     with pytest.raises(ParameterError, match="residual mode"):
         track(standing()[:10], controller="servo", residual=True)
     # Each message names the settings that are wrong, and only those.
-    with pytest.raises(ParameterError, match=r"^sampler residual_sigma must be >= 0, got -0.01$"):
+    with pytest.raises(ParameterError, match=r"^sampler residual_sigma must be a finite number >= 0, got -0.01$"):
         SamplerSettings(residual_sigma=-0.01)
     with pytest.raises(ParameterError, match=r"samples >= beam .* got samples=2, beam=4, threads=2$"):
         SamplerSettings(samples=2, beam=4)
-    with pytest.raises(ParameterError, match=r"^sampler window must be > 0 s, got 0.0; trunk_sigma must be >= 0, got -0.1$"):
+    with pytest.raises(ParameterError, match=r"^sampler window must be a finite number > 0 s, got 0.0; trunk_sigma must be a finite number >= 0, got -0.1$"):
         SamplerSettings(window=0.0, trunk_sigma=-0.1)
-    with pytest.raises(ParameterError, match=r"^sampler rewind must be >= 0, got -1.0$"):
+    with pytest.raises(ParameterError, match=r"^sampler rewind must be a number >= 0, got -1.0$"):
         SamplerSettings(rewind=-1.0)
+    # NaN fails every range test, and only the rewind may be infinite (restarts from the first frame).
+    with pytest.raises(ParameterError, match=r"^sampler lookahead must be a finite number >= 0, got nan; rewind must be a number >= 0, got nan$"):
+        SamplerSettings(lookahead=float("nan"), rewind=float("nan"))
+    with pytest.raises(ParameterError, match=r"^sampler window must be a finite number > 0 s, got inf; sigma must be a finite number >= 0, got inf$"):
+        SamplerSettings(window=float("inf"), sigma=float("inf"))
+    with pytest.raises(ParameterError, match=r"^sampler sigma_scales must be one or more finite scales > 0, got \(1.0, nan\)$"):
+        SamplerSettings(sigma_scales=(1.0, float("nan")))
+    assert SamplerSettings(rewind=float("inf")).rewind == float("inf")
     with pytest.raises(ParameterError, match="tracking metric"):
         track(standing()[:10], thresholds={"mpjpe": 1.0})

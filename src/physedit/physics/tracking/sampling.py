@@ -92,9 +92,9 @@ SUPPORT_DISTANCE = 0.10
 SUPPORT_SPREAD_FRAMES = 6
 #: Cost added once a rollout's state has fallen (``failure.FallDetector``).
 FALLEN = 1e6
-#: ``SamplerSettings`` fields that must not be negative.
-_NONNEGATIVE = ("lookahead", "sigma", "knee_sigma", "trunk_sigma", "restarts", "rewind", "residual_sigma",
-                "residual_price", "blend_temperature")
+#: ``SamplerSettings`` fields that must be finite numbers >= 0 (``rewind`` may be inf too).
+_NONNEGATIVE = ("lookahead", "sigma", "knee_sigma", "trunk_sigma", "com_weight", "rotation_weight", "restarts",
+                "rewind", "residual_sigma", "residual_price", "blend_temperature")
 
 
 @dataclass(frozen=True)
@@ -168,10 +168,15 @@ class SamplerSettings:
             raise ParameterError(
                 f"sampler needs samples >= beam >= 1 and threads >= 1, got samples={self.samples}, beam={self.beam}, threads={self.threads}"
             )
-        if not self.sigma_scales or min(self.sigma_scales) <= 0:
-            raise ParameterError(f"sampler sigma_scales must be one or more scales > 0, got {self.sigma_scales}")
-        wrong = [] if self.window > 0 else [f"window must be > 0 s, got {self.window}"]
-        wrong += [f"{name} must be >= 0, got {getattr(self, name)}" for name in _NONNEGATIVE if getattr(self, name) < 0]
+        if not self.sigma_scales or not all(0 < scale < np.inf for scale in self.sigma_scales):
+            raise ParameterError(f"sampler sigma_scales must be one or more finite scales > 0, got {self.sigma_scales}")
+        # Written so that NaN fails every test.
+        wrong = [] if 0 < self.window < np.inf else [f"window must be a finite number > 0 s, got {self.window}"]
+        wrong += [
+            f"{name} must be a {'' if name == 'rewind' else 'finite '}number >= 0, got {getattr(self, name)}"
+            for name in _NONNEGATIVE
+            if not (getattr(self, name) >= 0 and (getattr(self, name) < np.inf or name == "rewind"))
+        ]
         if wrong:
             raise ParameterError("sampler " + "; ".join(wrong))
 
