@@ -439,11 +439,12 @@ def test_each_survivors_rollouts_take_every_offset_scale_in_turn():
     tracking = SimpleNamespace(model=model, joint_actuators=np.array([0, 2]), residual_actuators=np.array([], dtype=int))
     nominal = np.linspace(0.0, 1.0, 30).reshape(10, 3)
     spread = np.array([0.1, 0.0, 0.2])
+    start = SimpleNamespace(offsets=np.zeros(3))
 
     def controls(scales):
         plan = SimpleNamespace(settings=SamplerSettings(samples=12, beam=3, sigma_scales=scales), tracking=tracking,
                                nominal=nominal, spread=spread)
-        return sampling._controls(plan, np.random.default_rng(7), False, 3, 2, 4, 6)
+        return sampling._controls(plan, np.random.default_rng(7), False, [start] * 3, 2, 4, 6)
 
     plain, scaled = controls((1.0,)) - nominal[2:8], controls((1.0, 0.5, 0.25)) - nominal[2:8]
     assert np.all(plain[:3] == 0.0) and np.all(plain[:, 4:] == 0.0) and np.all(plain[..., 1] == 0.0)
@@ -451,6 +452,29 @@ def test_each_survivors_rollouts_take_every_offset_scale_in_turn():
     np.testing.assert_allclose(scaled[:, :4, [0, 2]], plain[:, :4, [0, 2]] * expected[:, :, None], atol=1e-15)
     with pytest.raises(ParameterError, match="sigma_scales"):
         SamplerSettings(sigma_scales=(1.0, 0.0))
+
+
+def test_offsets_ramp_in_from_the_parent_paths_over_the_first_steps():
+    # Two survivors whose windows ended at offsets a and b; 6 rollouts over a 4-step window, a ramp
+    # of 3 steps: rollout i's joint offsets move from its parent's (i % 2) to its own in quarters.
+    model = SimpleNamespace(nu=3)
+    tracking = SimpleNamespace(model=model, joint_actuators=np.array([0, 2]), residual_actuators=np.array([], dtype=int))
+    nominal = np.linspace(0.0, 1.0, 30).reshape(10, 3)
+    beam = [SimpleNamespace(offsets=np.array([0.3, 5.0, -0.2])), SimpleNamespace(offsets=np.array([-0.1, 5.0, 0.4]))]
+
+    def controls(ramp_steps):
+        plan = SimpleNamespace(settings=SamplerSettings(samples=6, beam=2, ramp_steps=ramp_steps), tracking=tracking,
+                               nominal=nominal, spread=np.array([0.1, 0.0, 0.2]))
+        return sampling._controls(plan, np.random.default_rng(3), False, beam, 2, 4, 6) - nominal[2:8]
+
+    stepped, ramped = controls(0), controls(3)
+    own = stepped[:, 0]  # (6, 3): each rollout's offsets, held over the window (zero for rollouts 0-1)
+    previous = np.array([beam[i % 2].offsets for i in range(6)])
+    for step, left in enumerate([0.75, 0.5, 0.25]):
+        np.testing.assert_allclose(ramped[:, step, [0, 2]], (left * previous + (1 - left) * own)[:, [0, 2]], atol=1e-15)
+    np.testing.assert_array_equal(ramped[:, 3:], stepped[:, 3:])  # the window's last step and the look-ahead
+    assert np.all(ramped[..., 1] == 0.0)  # an actuator without offsets gets none from the ramp either
+    assert np.all(stepped[:2] == 0.0) and np.all(np.abs(ramped[:2, 0, [0, 2]]) > 0)  # the plain rollouts ramp out
 
 
 def test_offsets_go_to_the_hips_and_ankles_and_to_the_knees_only_with_knee_sigma():

@@ -9,9 +9,10 @@ contact-rich motion control"):
 
 - the clip is cut into windows of ``window`` seconds; ``beam`` simulated states survive each;
 - from the survivors, ``samples`` rollouts add Gaussian offsets (``sigma`` [rad], constant over the
-  window) to the targets of the hips and ankles (``knee_sigma`` to the knees', ``trunk_sigma`` to
-  the trunk's; ``sigma_scales`` can scale them in turn, to search each window both wide and close
-  to the nominal), one rollout per survivor keeping the plain nominal;
+  window, or after a ramp of ``ramp_steps`` from the parent's) to the targets of the hips and ankles
+  (``knee_sigma`` to the knees', ``trunk_sigma`` to the trunk's; ``sigma_scales`` can scale them in
+  turn, to search each window both wide and close to the nominal), one rollout per survivor keeping
+  the plain nominal;
 - each rollout runs the window plus ``lookahead`` seconds of nominal control; its cost is the
   tracking error at the window's end and at the lookahead's end (mean joint distance, centre of
   mass distance, root orientation angle), plus ``FALLEN`` if the state falls by any of the
@@ -94,7 +95,7 @@ SUPPORT_SPREAD_FRAMES = 6
 FALLEN = 1e6
 #: ``SamplerSettings`` fields that must be finite numbers >= 0 (``rewind`` may be inf too).
 _NONNEGATIVE = ("lookahead", "sigma", "knee_sigma", "trunk_sigma", "com_weight", "rotation_weight", "restarts",
-                "rewind", "residual_sigma", "residual_price", "blend_temperature")
+                "rewind", "blend_temperature", "ramp_steps", "residual_sigma", "residual_price")
 
 
 @dataclass(frozen=True)
@@ -137,6 +138,12 @@ class SamplerSettings:
             al. 2016; cost in the cost's metres of joint distance); 0: no blends. With 0.05 the 13
             clips and the standing pose read 26.3-26.4 mm against 29.4-32.6 at the median over
             seeds 0-2 (docs/tracking.md, "Blended rollouts").
+        ramp_steps: Each rollout's joint offsets move from its parent path's last offsets to its
+            own over this many simulation steps (0: at once). The feet slide most in the frames
+            just after a window's edge, where the offsets change at once (0.17 against 0.12 m/s at
+            the median of the 13 clips); ramped over 12 steps (half a window) the 13 clips' feet
+            slid 0.106 against 0.142 m/s, but at 28.0 against 23.8 mm (docs/tracking.md, "Offsets
+            ramped in").
         residual_sigma: With the root residual motors (residual mode): standard deviation of their
             offsets, as a share of body weight for the forces (of body weight x height for the moments).
         residual_price: Cost of the help a window applies (its mean force in body weights plus its
@@ -159,6 +166,7 @@ class SamplerSettings:
     restarts: int = 2
     rewind: float = 3.0
     blend_temperature: float = 0.05
+    ramp_steps: int = 0
     residual_sigma: float = 0.02
     residual_price: float = 0.3
     unaided_first: bool = True
@@ -230,6 +238,7 @@ class _Node:
     parent: "_Node | None"
     frame_states: np.ndarray  # (W, nstate) at the window's frames
     frame_controls: np.ndarray  # (W, nu) control of the step ending at each frame
+    offsets: np.ndarray  # (nu,) the window's offsets from the nominal control at its end (zeros for a start)
 
 
 def reference_dynamics(tracking: TrackingModel, reference: Reference, terrain: object | None = None) -> Dynamics:
@@ -358,7 +367,7 @@ def run_sampler(
     initial_state(start, model, reference)
     state = np.zeros(mujoco.mj_stateSize(model, _STATE))
     mujoco.mj_getState(model, start, state, _STATE)
-    first = _Node(state, 0, 0.0, False, None, state[None], np.zeros((1, model.nu)))
+    first = _Node(state, 0, 0.0, False, None, state[None], np.zeros((1, model.nu)), np.zeros(model.nu))
     datas = [mujoco.MjData(model) for _ in range(settings.threads)]
     restarts = range(settings.restarts + 1)
     searches = [(restart, bool(residual.size)) for restart in restarts]
@@ -426,7 +435,7 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         frame2 = min(frame1 + plan.lookahead, last_frame)
         count = (frame2 - frame0) * steps
         parents = [beam[i % len(beam)] for i in range(settings.samples)]
-        controls = _controls(plan, rng, helped, len(beam), frame0 * steps, (frame1 - frame0) * steps, count)
+        controls = _controls(plan, rng, helped, beam, frame0 * steps, (frame1 - frame0) * steps, count)
         window_end = (frame1 - frame0) * steps - 1
         simulated = _simulate(plan, pool, datas, parents, controls, window_end, frame1, frame2)
         states, sound_at_end, sound_ahead, at_end, ahead = simulated
@@ -455,7 +464,7 @@ def _search(plan: _Plan, pool: rollout.Rollout, datas: list, first: _Node, rng: 
         order, costs, path_fell = _rank(inherited, at_end, ahead, price, parent_fell, settings.beam, fell_within)
         beam = [
             _Node(states[i, window_end], frame1, float(costs[i]), bool(path_fell[i]), parents[i],
-                  states[i, frame_rows], controls[i, frame_rows])
+                  states[i, frame_rows], controls[i, frame_rows], controls[i, window_end] - plan.nominal[frame0 * steps + window_end])
             for i in order
         ]
         if progress is not None:
@@ -549,15 +558,18 @@ def _rank(inherited: np.ndarray, at_end: np.ndarray, ahead: np.ndarray, price: n
     return np.lexsort((costs, fell))[:beam], costs, fell
 
 
-def _controls(plan: _Plan, rng: np.random.Generator, helped: bool, survivors: int, start: int, window: int,
+def _controls(plan: _Plan, rng: np.random.Generator, helped: bool, beam: list, start: int, window: int,
               count: int) -> np.ndarray:
     """Shape (samples, count, nu): the rollouts' controls over ``count`` steps from step ``start``.
 
-    The nominal, plus each rollout's offsets held over the first ``window`` steps; rollouts
+    The nominal, plus each rollout's offsets held over the first ``window`` steps (its joints'
+    reached after ``ramp_steps`` steps of linear blend from its survivor's last offsets); rollouts
     0..survivors-1 (one per survivor) keep the plain nominal. Rollout i starts from survivor
-    i % survivors, its joints' offsets at scale (i // survivors) of ``sigma_scales``, in turn.
+    i % survivors (``beam[i % len(beam)]``), its joints' offsets at scale (i // survivors) of
+    ``sigma_scales``, in turn.
     """
     samples, nu = plan.settings.samples, plan.tracking.model.nu
+    survivors = len(beam)
     joints, residual = plan.tracking.joint_actuators, plan.tracking.residual_actuators
     # The joints' offsets are drawn on their own, as in a model without residual motors: a search
     # without help draws the same offsets, and so tracks the same path, in either model.
@@ -575,6 +587,11 @@ def _controls(plan: _Plan, rng: np.random.Generator, helped: bool, survivors: in
             controls[sample, :, residual] += plan.least_help[start : start + count].T
     offsets[:survivors] = 0.0
     controls[:, :window] += offsets[:, None, :]
+    ramp = min(plan.settings.ramp_steps, window)
+    if ramp:
+        previous = np.array([node.offsets for node in beam])[np.arange(samples) % survivors]
+        left = 1.0 - np.arange(1, ramp + 1) / (ramp + 1)  # share of the previous offsets still applied
+        controls[:, :ramp, joints] += (previous[:, None, joints] - offsets[:, None, joints]) * left[None, :, None]
     return controls
 
 
