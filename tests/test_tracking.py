@@ -475,6 +475,8 @@ def test_offsets_ramp_in_from_the_parent_paths_over_the_first_steps():
     np.testing.assert_array_equal(ramped[:, 3:], stepped[:, 3:])  # the window's last step and the look-ahead
     assert np.all(ramped[..., 1] == 0.0)  # an actuator without offsets gets none from the ramp either
     assert np.all(stepped[:2] == 0.0) and np.all(np.abs(ramped[:2, 0, [0, 2]]) > 0)  # the plain rollouts ramp out
+    with pytest.raises(ParameterError, match=r"^sampler ramp_steps must be a whole number of steps, got 2.5$"):
+        SamplerSettings(ramp_steps=2.5)
 
 
 def test_offsets_go_to_the_hips_and_ankles_and_to_the_knees_only_with_knee_sigma():

@@ -185,6 +185,8 @@ class SamplerSettings:
             for name in _NONNEGATIVE
             if not (getattr(self, name) >= 0 and (getattr(self, name) < np.inf or name == "rewind"))
         ]
+        if 0 <= self.ramp_steps < np.inf and not float(self.ramp_steps).is_integer():
+            wrong.append(f"ramp_steps must be a whole number of steps, got {self.ramp_steps}")
         if wrong:
             raise ParameterError("sampler " + "; ".join(wrong))
 
@@ -564,7 +566,7 @@ def _controls(plan: _Plan, rng: np.random.Generator, helped: bool, beam: list, s
 
     The nominal, plus each rollout's offsets held over the first ``window`` steps (its joints'
     reached after ``ramp_steps`` steps of linear blend from its survivor's last offsets); rollouts
-    0..survivors-1 (one per survivor) keep the plain nominal. Rollout i starts from survivor
+    0..survivors-1 (one per survivor) keep the plain nominal (after the ramp). Rollout i starts from survivor
     i % survivors (``beam[i % len(beam)]``), its joints' offsets at scale (i // survivors) of
     ``sigma_scales``, in turn.
     """
@@ -587,7 +589,7 @@ def _controls(plan: _Plan, rng: np.random.Generator, helped: bool, beam: list, s
             controls[sample, :, residual] += plan.least_help[start : start + count].T
     offsets[:survivors] = 0.0
     controls[:, :window] += offsets[:, None, :]
-    ramp = min(plan.settings.ramp_steps, window)
+    ramp = min(int(plan.settings.ramp_steps), window)
     if ramp:
         previous = np.array([node.offsets for node in beam])[np.arange(samples) % survivors]
         left = 1.0 - np.arange(1, ramp + 1) / (ramp + 1)  # share of the previous offsets still applied
