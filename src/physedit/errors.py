@@ -30,6 +30,11 @@ class PhyseditWarning(UserWarning):
     """Something was repaired or guessed on the way in (a dropped frame, a guessed unit)."""
 
 
+def is_finite_non_negative(value: float) -> bool:
+    """Whether ``value`` is a finite number >= 0 (NaN is not: it fails both comparisons)."""
+    return value >= 0 and value < float("inf")
+
+
 def require_non_negative_fields(record: object, label: str = "") -> None:
     """Raise ParameterError unless every dataclass field of ``record`` is a finite number >= 0.
 
@@ -41,6 +46,6 @@ def require_non_negative_fields(record: object, label: str = "") -> None:
 
     for item in fields(record):
         value = getattr(record, item.name)
-        if not (value >= 0 and value < float("inf")):
+        if not is_finite_non_negative(value):
             name = f"{label} {item.name}" if label else item.name
             raise ParameterError(f"{name} must be a non-negative number, got {value}")

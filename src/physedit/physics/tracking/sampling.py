@@ -59,7 +59,7 @@ from mujoco import rollout
 from scipy.ndimage import maximum_filter1d
 
 from physedit.contacts import detect_contacts
-from physedit.errors import ParameterError, PhyseditWarning
+from physedit.errors import ParameterError, PhyseditWarning, is_finite_non_negative
 from physedit.motion import rotations
 from physedit.physics.dynamics import Dynamics, inverse_dynamics, root_residual
 from physedit.physics.ground import resolve_ground, surface_query
@@ -183,9 +183,9 @@ class SamplerSettings:
         wrong += [
             f"{name} must be a {'' if name == 'rewind' else 'finite '}number >= 0, got {getattr(self, name)}"
             for name in _NONNEGATIVE
-            if not (getattr(self, name) >= 0 and (getattr(self, name) < np.inf or name == "rewind"))
+            if not (is_finite_non_negative(getattr(self, name)) or (name == "rewind" and self.rewind == np.inf))
         ]
-        if 0 <= self.ramp_steps < np.inf and not float(self.ramp_steps).is_integer():
+        if is_finite_non_negative(self.ramp_steps) and not float(self.ramp_steps).is_integer():
             wrong.append(f"ramp_steps must be a whole number of steps, got {self.ramp_steps}")
         if wrong:
             raise ParameterError("sampler " + "; ".join(wrong))
